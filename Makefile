@@ -1,0 +1,29 @@
+# Two commands do everything on a fresh machine: `make demo` and `make test`.
+PYTHON ?= python3.11
+VENV := .venv
+PY := $(VENV)/bin/python
+STAMP := $(VENV)/.installed
+PKGS := src/mm_dynamics src/mm_object_fem src/mm_controller src/mm_sim
+
+.PHONY: venv demo test bench clean
+
+venv: $(STAMP)
+
+$(STAMP): requirements.txt $(foreach p,$(PKGS),$(p)/setup.py)
+	test -x $(PY) || $(PYTHON) -m venv $(VENV)
+	$(PY) -m pip install --quiet --upgrade pip
+	$(PY) -m pip install --quiet -r requirements.txt
+	$(PY) -m pip install --quiet --no-deps --config-settings editable_mode=compat $(foreach p,$(PKGS),-e $(p))
+	touch $(STAMP)
+
+demo: $(STAMP)
+	$(VENV)/bin/mm sim config/scenarios/example1_circle.yaml --duration 60 --record out/ex1_circle --plot out/ex1_circle/plots
+
+test: $(STAMP)
+	$(PY) -m pytest -q -n 2 tests
+
+bench: $(STAMP)
+	$(PY) bench/bench_dynamics.py
+
+clean:
+	rm -rf out build install log

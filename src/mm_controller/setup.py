@@ -1,0 +1,25 @@
+from setuptools import find_packages, setup
+
+package_name = 'mm_controller'
+
+setup(
+    name=package_name,
+    version='0.1.0',
+    packages=find_packages(exclude=['test']),
+    data_files=[
+        ('share/ament_index/resource_index/packages', ['resource/' + package_name]),
+        ('share/' + package_name, ['package.xml']),
+    ],
+    package_data={package_name: ['py.typed']},
+    install_requires=['setuptools'],
+    zip_safe=True,
+    maintainer='mm team',
+    maintainer_email='dev@mm-team.invalid',
+    description='Centralized augmented-object controller math (seed 001 sec. 4-5). No ROS imports.',
+    license='Apache-2.0',
+    entry_points={
+        'console_scripts': [
+            
+        ],
+    },
+)

@@ -1,0 +1,288 @@
+"""Reduced (Kane) dynamics, operational-space dynamics, mount wrench and ground reactions.
+
+Kane's equations with generalized speeds η are Sᵀ(M v̇ + h − τ) = 0 with v = S(q) η
+(seed 001 eqs. 18–20).  With v̇ = S η̇ + Ṡ η this is eq. (20)
+
+    Q(q) η̇ + f(q, η) + g(q) = B(τ − F_e),   Q = SᵀMS,  f = Sᵀ(M Ṡη + C),  g = SᵀG,  B = Sᵀ,
+
+where M, C = C(q, v) v and G come from Pinocchio (CRBA, RNEA).  The end-effector load
+(F_ee, T_ee) of eq. (17) enters as +J_eeᵀ [F_ee; T_ee] (i.e. F_e = −J_eeᵀ W_ee).
+
+Actuators: ``u`` = [driven-wheel torques (about the spin axis, on the wheel, reacting
+on fork/body) | steering-group torques (power τ_φ φ̇, about the vertical steering axis,
+reacting on the body) | arm joint torques].  Units N m.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+import pinocchio as pin
+
+from .nonholonomic import rolling_constraint_matrix, velocity_maps
+
+LWA = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
+
+
+def actuator_names(mm) -> list[str]:
+    """Names of the entries of the actuator vector ``u`` (README, "Actuators")."""
+    names = [f"{wi.spec.name}_drive" for wi in mm.wheels if wi.spec.actuation == "driven"]
+    names += [f"{g}_steer" for g in mm.groups]
+    return names + [f"{n}" for n in mm.arm_joint_names]
+
+
+def _actuator_map(mm):
+    cache = getattr(mm, "_act_cache", None)
+    if cache is None:
+        drive_v = np.array([wi.spin_v for wi in mm.wheels if wi.spec.actuation == "driven"], int)
+        cache = (drive_v, len(drive_v))
+        mm._act_cache = cache
+    return cache
+
+
+def joint_torques(mm, u: np.ndarray) -> np.ndarray:
+    """Pinocchio joint efforts τ (nv,) of the wheel-drive and arm actuators in ``u``."""
+    drive_v, nd = _actuator_map(mm)
+    tau = np.zeros(mm.nv)
+    tau[drive_v] = u[:nd]
+    if mm.n_arm:
+        tau[mm.arm_v0:] = u[nd + mm.n_groups:]
+    return tau
+
+
+def reduced_input(mm, S: np.ndarray, u: np.ndarray) -> np.ndarray:
+    """Generalized active force of the actuators in η-space: Sᵀτ + E τ_φ (B(τ), eq. 20)."""
+    _, nd = _actuator_map(mm)
+    out = S.T @ joint_torques(mm, u)
+    out[mm.eta_group0:mm.eta_arm0] += u[nd:nd + mm.n_groups]
+    return out
+
+
+def ee_jacobian(mm, q_pin: np.ndarray) -> np.ndarray:
+    """Pinocchio Jacobian (6, nv) of the end-effector frame, world-aligned axes at the ee point."""
+    return pin.computeFrameJacobian(mm.model, mm.data, q_pin, mm.ee_frame, LWA)
+
+
+@dataclass
+class ReducedDynamics:
+    """Terms of eq. (20) at one state, plus the kinematic maps they were built from."""
+
+    Q: np.ndarray          # (n_eta, n_eta) reduced mass matrix
+    f: np.ndarray          # (n_eta,) Sᵀ(M Ṡη + C v)
+    g: np.ndarray          # (n_eta,) Sᵀ G
+    S: np.ndarray          # (nv, n_eta)
+    sdot_eta: np.ndarray   # (nv,)
+    qdot_seed: np.ndarray  # (n_seed,)
+    q_pin: np.ndarray
+    v: np.ndarray
+
+
+def reduced_dynamics(mm, q_seed: np.ndarray, eta: np.ndarray) -> ReducedDynamics:
+    """Reduced dynamics Q η̇ + f + g = B(τ − F_e), seed 001 eq. (20)."""
+    steer = mm.steering_angles(q_seed)
+    S, sd, qd = velocity_maps(mm, q_seed, eta, steer)
+    qp = mm.pin_configuration(q_seed, steer)
+    v = S @ eta
+    model, data = mm.model, mm.data
+    M = pin.crba(model, data, qp)
+    G = pin.computeGeneralizedGravity(model, data, qp)
+    b = pin.rnea(model, data, qp, v, sd)  # M Ṡη + C v + G
+    Q = S.T @ M @ S
+    g = S.T @ G
+    f = S.T @ b - g
+    return ReducedDynamics(Q, f, g, S, sd, qd, qp, v)
+
+
+def forward_dynamics(mm, q_seed: np.ndarray, eta: np.ndarray, u: np.ndarray,
+                     ee_wrench: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray]:
+    """(q̇_seed, η̇) from eq. (20) solved for η̇.
+
+    Parameters
+    ----------
+    u : (n_u,) actuator efforts [N m], see :func:`actuator_names`.
+    ee_wrench : (6,) optional end-effector load [F_ee; T_ee] in ``world`` axes at the
+        end-effector point [N, N m] (eq. 17).
+    """
+    steer = mm.steering_angles(q_seed)
+    S, sd, qd = velocity_maps(mm, q_seed, eta, steer)
+    qp = mm.pin_configuration(q_seed, steer)
+    model, data = mm.model, mm.data
+    M = pin.crba(model, data, qp)
+    tau = joint_torques(mm, u) - pin.rnea(model, data, qp, S @ eta, sd)
+    if ee_wrench is not None:
+        tau += ee_jacobian(mm, qp).T @ ee_wrench
+    rhs = S.T @ tau
+    _, nd = _actuator_map(mm)
+    rhs[mm.eta_group0:mm.eta_arm0] += u[nd:nd + mm.n_groups]
+    MS = M @ S
+    eta_dot = np.linalg.solve(S.T @ MS, rhs)
+    return qd, eta_dot
+
+
+@dataclass
+class OperationalSpace:
+    """Operational-space dynamics at the end effector, seed 001 eq. (21).
+
+    Λ p̈ + μ + ν = F + W_ee with p̈ = [a_ee; α_ee] (classical acceleration of the ee point
+    and angular acceleration, world axes), J p-velocity Jacobian in η (6, n_eta).
+    """
+
+    J: np.ndarray
+    Jdot_eta: np.ndarray
+    Lambda: np.ndarray
+    Jbar: np.ndarray
+    mu: np.ndarray
+    nu: np.ndarray
+    reduced: ReducedDynamics
+
+    def actuator_force(self, mm, u: np.ndarray) -> np.ndarray:
+        """F = J̄ᵀ B τ: the operational force the actuators produce (eq. 21)."""
+        return self.Jbar.T @ reduced_input(mm, self.reduced.S, u)
+
+
+def operational_space(mm, q_seed: np.ndarray, eta: np.ndarray) -> OperationalSpace:
+    """Λ = (J Q⁻¹ Jᵀ)⁻¹, J̄ = Q⁻¹JᵀΛ, μ = J̄ᵀf − Λ J̇η, ν = J̄ᵀg (seed 001 eq. 21)."""
+    rd = reduced_dynamics(mm, q_seed, eta)
+    model, data = mm.model, mm.data
+    J = ee_jacobian(mm, rd.q_pin) @ rd.S
+    pin.forwardKinematics(model, data, rd.q_pin, rd.v, rd.sdot_eta)
+    pin.updateFramePlacement(model, data, mm.ee_frame)
+    acc = pin.getFrameClassicalAcceleration(model, data, mm.ee_frame, LWA)
+    jdot_eta = np.concatenate([acc.linear, acc.angular])  # J̇η = J̇_pin v + J_pin Ṡη
+    Qinv_Jt = np.linalg.solve(rd.Q, J.T)
+    Lam = np.linalg.inv(J @ Qinv_Jt)
+    Lam = 0.5 * (Lam + Lam.T)
+    Jbar = Qinv_Jt @ Lam
+    mu = Jbar.T @ rd.f - Lam @ jdot_eta
+    nu = Jbar.T @ rd.g
+    return OperationalSpace(J, jdot_eta, Lam, Jbar, mu, nu, rd)
+
+
+def _world_force_at(oMi: pin.SE3, f_local: pin.Force, point: np.ndarray) -> np.ndarray:
+    """A spatial force given in joint frame i → [force; moment about ``point``], world axes."""
+    fw = oMi.act(f_local)  # world axes, moment about the world origin
+    return np.concatenate([fw.linear, fw.angular - np.cross(point, fw.linear)])
+
+
+def mount_wrench(mm, q_seed: np.ndarray, eta: np.ndarray, eta_dot: np.ndarray,
+                 ee_wrench: np.ndarray | None = None) -> np.ndarray:
+    """[F^mm; T^mm]: the wrench the manipulator exerts on the platform (seed 001 eqs. 6–10).
+
+    World axes, moment about point mm [N, N m].  Includes the arm's link 0 (rigidly
+    mounted), all moving links, and the end-effector load; computed by RNEA at the
+    actual acceleration v̇ = S η̇ + Ṡ η.
+    """
+    model, data = mm.model, mm.data
+    steer = mm.steering_angles(q_seed)
+    S, sd, _ = velocity_maps(mm, q_seed, eta, steer)
+    qp = mm.pin_configuration(q_seed, steer)
+    v = S @ eta
+    a = S @ eta_dot + sd
+    fext = None
+    if ee_wrench is not None and mm.n_arm:
+        pin.forwardKinematics(model, data, qp)
+        pin.updateFramePlacement(model, data, mm.ee_frame)
+        fext = [pin.Force.Zero() for _ in range(model.njoints)]
+        jee = model.frames[mm.ee_frame].parentJoint
+        p_ee = data.oMf[mm.ee_frame].translation
+        # world wrench at the ee point → spatial force at world origin → joint frame
+        f_o = pin.Force(ee_wrench[:3], ee_wrench[3:] + np.cross(p_ee, ee_wrench[:3]))
+        fext[jee] = data.oMi[jee].actInv(f_o)
+    if fext is None:
+        pin.rnea(model, data, qp, v, a)
+    else:
+        pin.rnea(model, data, qp, v, a, fext)
+    pin.updateFramePlacement(model, data, mm.mount_frame)
+    p_mm = data.oMf[mm.mount_frame].translation
+    on_arm = np.zeros(6)
+    if mm.n_arm:
+        j1 = mm.arm_first_joint
+        on_arm += _world_force_at(data.oMi[j1], data.f[j1], p_mm)
+    I0 = mm.link0_inertia
+    vb, ab = data.v[mm.base_joint], data.a_gf[mm.base_joint]
+    f0 = I0 * ab + vb.cross(I0 * vb)
+    on_arm += _world_force_at(data.oMi[mm.base_joint], f0, p_mm)
+    return -on_arm
+
+
+@dataclass
+class GroundReactions:
+    """Ground reaction on every wheel at its contact point [N].
+
+    ``longitudinal`` along the wheel heading x_w, ``lateral`` along its axle y_w,
+    ``normal`` along world z.  ``residual`` (6,) is the part of the whole-robot
+    momentum balance the reactions leave unexplained (≈ 0; a check).
+    """
+
+    longitudinal: np.ndarray
+    lateral: np.ndarray
+    normal: np.ndarray
+    contact_points: np.ndarray  # (w, 3) world
+    headings: np.ndarray        # (w, 3) world x_w
+    residual: np.ndarray
+
+
+def wheel_ground_reactions(mm, q_seed: np.ndarray, eta: np.ndarray, eta_dot: np.ndarray,
+                           u: np.ndarray, ee_wrench: np.ndarray | None = None) -> GroundReactions:
+    """Every wheel's ground reaction (longitudinal, lateral, normal) at one state.
+
+    Tangential parts are the multipliers of the rolling constraints: M v̇ + h − τ − J_eeᵀW
+    = Aᵀλ over the rows the contact forces reach (base twist, spins, castor swivels;
+    steering rows also carry the linkage and are left out).  Normal forces close the
+    whole robot's vertical force and horizontal moment balance, dḣ_G = m g + Σ F_j + W_ee
+    (Pinocchio centroidal dynamics).  With more than three wheels, or redundant lateral
+    constraints, the split is statically indeterminate and the least-norm one is returned.
+    """
+    model, data = mm.model, mm.data
+    steer = mm.steering_angles(q_seed)
+    S, sd, _ = velocity_maps(mm, q_seed, eta, steer)
+    qp = mm.pin_configuration(q_seed, steer)
+    v = S @ eta
+    a = S @ eta_dot + sd
+    A = rolling_constraint_matrix(mm, qp)
+    resid = pin.rnea(model, data, qp, v, a) - joint_torques(mm, u)
+    W = np.zeros(6) if ee_wrench is None else np.asarray(ee_wrench, float)
+    if ee_wrench is not None and mm.n_arm:
+        resid -= ee_jacobian(mm, qp).T @ W
+    rows = [0, 1, 2] + [wi.spin_v for wi in mm.wheels] + [wi.swivel_v for wi in mm.wheels if wi.swivel_v >= 0]
+    lam = np.linalg.lstsq(A[:, rows].T, resid[rows], rcond=None)[0]
+    nw = len(mm.wheels)
+    pin.forwardKinematics(model, data, qp)
+    pin.updateFramePlacements(model, data)
+    ez = np.array([0.0, 0.0, 1.0])
+    pts = np.zeros((nw, 3))
+    heads = np.zeros((nw, 3))
+    tang = np.zeros((nw, 3))
+    for j, wi in enumerate(mm.wheels):
+        oMf = data.oMf[wi.center_frame]
+        axle = oMf.rotation[:, 1]
+        heads[j] = np.cross(axle, ez)
+        pts[j] = oMf.translation - wi.spec.radius * ez
+        tang[j] = lam[2 * j] * heads[j] + lam[2 * j + 1] * axle
+    pin.computeCentroidalMomentumTimeVariation(model, data, qp, v, a)
+    c = data.com[0]
+    dhg = np.concatenate([data.dhg.linear, data.dhg.angular])
+    mass = data.mass[0]
+    p_ee = np.zeros(3)
+    if mm.n_arm:
+        p_ee = data.oMf[mm.ee_frame].translation
+    known = np.zeros(6)
+    known[:3] = mass * model.gravity.linear + tang.sum(axis=0) + W[:3]
+    known[3:] = np.cross(pts - c, tang).sum(axis=0) + np.cross(p_ee - c, W[:3]) + W[3:]
+    need = dhg - known
+    rel = pts - c
+    Amat = np.vstack([np.ones(nw), rel[:, 1], -rel[:, 0]])  # Fz, Mx, My of normal forces
+    normal = np.linalg.lstsq(Amat, need[[2, 3, 4]], rcond=None)[0]
+    total = known.copy()
+    total[2] += normal.sum()
+    total[3] += rel[:, 1] @ normal
+    total[4] += -rel[:, 0] @ normal
+    return GroundReactions(lam[0::2].copy(), lam[1::2].copy(), normal, pts, heads, dhg - total)
+
+
+def kinetic_energy(mm, q_seed: np.ndarray, eta: np.ndarray) -> float:
+    """Kinetic energy ½ vᵀ M v [J] with v = S η."""
+    steer = mm.steering_angles(q_seed)
+    S, _, _ = velocity_maps(mm, q_seed, eta, steer)
+    return float(pin.computeKineticEnergy(mm.model, mm.data, mm.pin_configuration(q_seed, steer), S @ eta))

@@ -1,0 +1,56 @@
+"""Fixed-step integration of the reduced dynamics that keeps the rolling constraints exactly.
+
+The state is (q_seed, η): the seed's coordinates (plain angles, a vector space) and the
+reduced speeds.  The Pinocchio velocity is never integrated; it is reconstructed as
+v = S(q) η whenever needed, so A(q) v = 0 holds to round-off at every instant — there
+is no constraint drift to stabilize.  The scheme is the classical 4th-order
+Runge–Kutta method on ẏ = (K(q) η, η̇(q, η, u)); order 4 is checked by
+``tests/test_integrator.py``.  The wheel spin angles and ψ are integrated like any
+other coordinate; the holonomic steering coupling φ^{w_j}(φ) is evaluated, not integrated.
+"""
+
+from __future__ import annotations
+
+from typing import Callable
+
+import numpy as np
+
+from .dynamics import forward_dynamics
+
+InputFn = Callable[[float, np.ndarray, np.ndarray], np.ndarray]
+LoadFn = Callable[[float, np.ndarray, np.ndarray], "np.ndarray | None"]
+
+ORDER = 4
+
+
+def state_derivative(mm, t: float, q: np.ndarray, eta: np.ndarray, inputs: InputFn,
+                     load: LoadFn | None = None) -> tuple[np.ndarray, np.ndarray]:
+    """(q̇_seed, η̇) at time ``t`` [s] with actuator efforts ``inputs(t, q, η)``."""
+    u = inputs(t, q, eta)
+    w = load(t, q, eta) if load is not None else None
+    return forward_dynamics(mm, q, eta, u, w)
+
+
+def rk4_step(mm, t: float, q: np.ndarray, eta: np.ndarray, dt: float, inputs: InputFn,
+             load: LoadFn | None = None) -> tuple[np.ndarray, np.ndarray]:
+    """One classical RK4 step of length ``dt`` [s]; returns the new (q_seed, η)."""
+    h2 = 0.5 * dt
+    kq1, ke1 = state_derivative(mm, t, q, eta, inputs, load)
+    kq2, ke2 = state_derivative(mm, t + h2, q + h2 * kq1, eta + h2 * ke1, inputs, load)
+    kq3, ke3 = state_derivative(mm, t + h2, q + h2 * kq2, eta + h2 * ke2, inputs, load)
+    kq4, ke4 = state_derivative(mm, t + dt, q + dt * kq3, eta + dt * ke3, inputs, load)
+    s = dt / 6.0
+    return q + s * (kq1 + 2.0 * kq2 + 2.0 * kq3 + kq4), eta + s * (ke1 + 2.0 * ke2 + 2.0 * ke3 + ke4)
+
+
+def integrate(mm, t: float, q: np.ndarray, eta: np.ndarray, duration: float, dt: float,
+              inputs: InputFn, load: LoadFn | None = None, substeps: int = 1
+              ) -> tuple[np.ndarray, np.ndarray]:
+    """Advance by ``duration`` [s] in steps of ``dt`` split into ``substeps`` RK4 substeps."""
+    n = int(round(duration / dt))
+    if abs(n * dt - duration) > 1e-9 * max(1.0, duration):
+        raise ValueError(f"duration {duration} is not a multiple of dt {dt}")
+    h = dt / substeps
+    for k in range(n * substeps):
+        q, eta = rk4_step(mm, t + k * h, q, eta, h, inputs, load)
+    return q, eta

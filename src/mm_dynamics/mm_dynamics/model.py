@@ -1,0 +1,249 @@
+"""A mobile manipulator as one Pinocchio model: platform + wheels + arm (seed 001 §2).
+
+Pinocchio tree (built in this order):
+
+* joint ``base`` — planar (x, y, θ) at height ``com_height``: its frame is {v}, the
+  platform mass center (seed 001 §2); body = platform (+ the arm's link 0, which is
+  rigidly mounted and so merged by Pinocchio).
+* per wheel, in config order:
+  fixed   → ``<w>_spin`` (continuous about y, cos/sin in q);
+  steered → ``<w>_steer`` (revolute about z, massless fork) → ``<w>_spin``;
+  castor  → ``<w>_swivel`` (continuous about z, massless fork) → ``<w>_spin`` placed
+  ``trail`` behind the swivel axis.
+* the arm from its URDF, appended at the mount frame ``mm`` (point mm of seed §2.2).
+
+Two coordinate sets are kept (see README "Coordinates"):
+
+* Pinocchio's (q_pin ∈ R^nq, v ∈ R^nv).  The planar velocity is the body-frame twist
+  (v_x, v_y, ω) of {v}; continuous joints store (cos, sin).
+* The seed's q extended, ``q_seed`` = [x, y, θ, φ_groups, ψ_castors, s_wheels, q_arm]
+  (all plain angles), and the reduced speeds η = [ξ, φ̇_groups, q̇_arm] (eq. 20),
+  where ξ are the platform's mobility speeds (weighted wheel rolling speeds [m/s],
+  ``platform.mobility``).  Steered-wheel angles are not coordinates of their own:
+  φ^{w_j} = φ^{w_j}(φ) is holonomic and evaluated from φ.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+import pinocchio as pin
+
+from .config import RobotSpec, WheelSpec
+from .errors import ConfigError
+from .steering import steering_angle
+
+
+@dataclass
+class WheelIndex:
+    """Where one wheel lives in the coordinate vectors."""
+
+    spec: WheelSpec
+    spin_v: int          # index in v of the spin joint
+    spin_seed: int       # index in q_seed of the spin angle
+    steer_v: int = -1    # steered: index in v of the steering joint
+    steer_q: int = -1    # steered: index in q_pin of the steering angle
+    group: int = -1      # steered: steering group number
+    swivel_v: int = -1   # castor: index in v of the swivel joint
+    swivel_seed: int = -1  # castor: index in q_seed of ψ
+    center_frame: int = -1  # Pinocchio frame at the wheel center, attached to the wheel
+
+
+def _rpy(rpy: tuple[float, float, float]) -> np.ndarray:
+    return pin.rpy.rpyToMatrix(*rpy)
+
+
+def _load_arm(spec: RobotSpec) -> pin.Model:
+    arm = spec.arm
+    assert arm is not None
+    path = Path(arm.urdf)
+    if not path.is_file():
+        raise ConfigError(spec.source, "arm.urdf", f"file not found: {path}")
+    try:
+        model = pin.buildModelFromUrdf(str(path))
+    except Exception as exc:  # Pinocchio raises ValueError/RuntimeError with long texts
+        first = str(exc).strip().splitlines()[0] if str(exc).strip() else type(exc).__name__
+        raise ConfigError(spec.source, "arm.urdf", f"cannot parse {path.name}: {first}") from None
+    if model.njoints <= 1:
+        raise ConfigError(spec.source, "arm.urdf", f"{path.name} has no movable joints")
+    for j in model.joints[1:]:
+        if j.nv != 1:
+            raise ConfigError(spec.source, "arm.urdf",
+                              f"{path.name}: joint type {j.shortname()} not supported (1-DOF joints only)")
+    if not model.existFrame(arm.ee_frame):
+        raise ConfigError(spec.source, "arm.ee_frame", f"frame {arm.ee_frame!r} not in {path.name}")
+    return model
+
+
+class MobileManipulator:
+    """Constant description of one mobile manipulator plus Pinocchio scratch data.
+
+    Build with :func:`build_mobile_manipulator`.  Like Pinocchio's Model/Data pair,
+    the attributes are the model; ``data`` is scratch space reused by every call.
+    """
+
+    def __init__(self, spec: RobotSpec) -> None:
+        self.spec = spec
+        model = pin.Model()
+        model.name = spec.name
+        plat = spec.platform
+        h = plat.com_height
+        self.base_joint = model.addJoint(0, pin.JointModelPlanar(),
+                                         pin.SE3(np.eye(3), np.array([0.0, 0.0, h])), "base")
+        self.base_frame = model.addJointFrame(self.base_joint)
+        model.appendBodyToJoint(self.base_joint,
+                                pin.Inertia(plat.mass, np.zeros(3), np.diag(plat.inertia)),
+                                pin.SE3.Identity())
+        self.groups = list(plat.steering_groups)
+        self.wheels: list[WheelIndex] = []
+        castors = [w for w in spec.wheels if w.kind == "castor"]
+        n_groups, n_castors, n_wheels = len(self.groups), len(castors), len(spec.wheels)
+        seed_castor0 = 3 + n_groups
+        seed_spin0 = seed_castor0 + n_castors
+        castor_count = 0
+        for k, w in enumerate(spec.wheels):
+            z_center = w.radius - h  # wheel center height in {v}
+            disk = pin.Inertia(w.mass, np.zeros(3),
+                               np.diag([w.diametral_inertia, w.spin_inertia, w.diametral_inertia]))
+            idx = WheelIndex(w, spin_v=-1, spin_seed=seed_spin0 + k)
+            if w.kind == "fixed":
+                parent = self.base_joint
+                place = pin.SE3(pin.utils.rotate("z", w.heading),
+                                np.array([w.position[0], w.position[1], z_center]))
+            elif w.kind == "steered":
+                sj = model.addJoint(self.base_joint, pin.JointModelRZ(),
+                                    pin.SE3(np.eye(3), np.array([w.position[0], w.position[1], z_center])),
+                                    f"{w.name}_steer")
+                model.addJointFrame(sj)
+                idx.steer_v = model.joints[sj].idx_v
+                idx.steer_q = model.joints[sj].idx_q
+                idx.group = self.groups.index(w.steering.group)
+                parent, place = sj, pin.SE3.Identity()
+            else:  # castor
+                cj = model.addJoint(self.base_joint, pin.JointModelRUBZ(),
+                                    pin.SE3(np.eye(3), np.array([w.position[0], w.position[1], z_center])),
+                                    f"{w.name}_swivel")
+                model.addJointFrame(cj)
+                idx.swivel_v = model.joints[cj].idx_v
+                idx.swivel_seed = seed_castor0 + castor_count
+                castor_count += 1
+                parent, place = cj, pin.SE3(np.eye(3), np.array([-w.trail, 0.0, 0.0]))
+            spin = model.addJoint(parent, pin.JointModelRUBY(), place, f"{w.name}_spin")
+            model.addJointFrame(spin)
+            model.appendBodyToJoint(spin, disk, pin.SE3.Identity())
+            idx.spin_v = model.joints[spin].idx_v
+            idx.center_frame = model.getFrameId(f"{w.name}_spin")
+            self.wheels.append(idx)
+        self.n_platform_v = model.nv
+        mount = pin.SE3.Identity()
+        self.link0_inertia = pin.Inertia.Zero()  # arm link 0 in {v} (merged into the base body)
+        self.arm_joint_names: list[str] = []
+        self.torque_limits_arm = np.zeros(0)
+        if spec.arm is not None:
+            arm = _load_arm(spec)
+            mount = pin.SE3(_rpy(spec.arm.mount_rpy), np.array(spec.arm.mount_xyz))
+            self.mount_frame = model.addFrame(pin.Frame("mm", self.base_joint, self.base_frame,
+                                                        mount, pin.FrameType.OP_FRAME))
+            self.link0_inertia = mount.act(arm.inertias[0])
+            model = pin.appendModel(model, arm, self.mount_frame, pin.SE3.Identity())
+            self.arm_joint_names = [n for n in arm.names[1:]]
+            self.torque_limits_arm = np.array(arm.effortLimit)
+        else:
+            self.mount_frame = model.addFrame(pin.Frame("mm", self.base_joint, self.base_frame,
+                                                        mount, pin.FrameType.OP_FRAME))
+        self.mount_placement = mount
+        self.model = model
+        self.data = model.createData()
+        self.nv = model.nv
+        self.nq = model.nq
+        self.n_arm = model.nv - self.n_platform_v
+        self.arm_first_joint = model.getJointId(self.arm_joint_names[0]) if self.n_arm else -1
+        self.ee_frame = model.getFrameId(spec.arm.ee_frame) if spec.arm is not None else -1
+        self.mount_frame = model.getFrameId("mm")
+        # q_seed and eta layouts
+        self.n_groups, self.n_castors, self.n_wheels = n_groups, n_castors, n_wheels
+        self.n_seed = 3 + n_groups + n_castors + n_wheels + self.n_arm
+        self.seed_arm0 = seed_spin0 + n_wheels
+        self.n_mobility = len(plat.mobility)
+        self.n_eta = self.n_mobility + n_groups + self.n_arm
+        self.eta_group0 = self.n_mobility
+        self.eta_arm0 = self.n_mobility + n_groups
+        # arm coordinate maps (seed index -> q_pin index, direct or cos/sin)
+        arm_direct_seed, arm_direct_q, arm_cs_seed, arm_cs_q = [], [], [], []
+        for k, jname in enumerate(self.arm_joint_names):
+            j = model.joints[model.getJointId(jname)]
+            (arm_direct_seed if j.nq == 1 else arm_cs_seed).append(self.seed_arm0 + k)
+            (arm_direct_q if j.nq == 1 else arm_cs_q).append(j.idx_q)
+        self._arm_direct = (np.array(arm_direct_seed, int), np.array(arm_direct_q, int))
+        self._arm_cs = (np.array(arm_cs_seed, int), np.array(arm_cs_q, int))
+        self.arm_v0 = self.n_platform_v
+        # continuous platform joints (spin, swivel): seed index -> q_pin (cos, sin) index
+        cs_seed, cs_q = [], []
+        for wi in self.wheels:
+            cs_seed.append(wi.spin_seed)
+            cs_q.append(model.joints[model.getJointId(f"{wi.spec.name}_spin")].idx_q)
+            if wi.swivel_seed >= 0:
+                cs_seed.append(wi.swivel_seed)
+                cs_q.append(model.joints[model.getJointId(f"{wi.spec.name}_swivel")].idx_q)
+        self._plat_cs = (np.array(cs_seed, int), np.array(cs_q, int))
+        self.joint_names_seed = self._seed_names()
+        from .nonholonomic import check_mobility  # late import: nonholonomic needs this class
+        check_mobility(self)
+
+    def _seed_names(self) -> list[str]:
+        names = ["x", "y", "theta"] + [f"{g}" for g in self.groups]
+        names += [f"{w.spec.name}_swivel" for w in self.wheels if w.swivel_seed >= 0]
+        names += [f"{w.spec.name}_spin" for w in self.wheels]
+        return names + list(self.arm_joint_names)
+
+    # ------------------------------------------------------------------ coordinates
+    def steering_angles(self, q_seed: np.ndarray) -> list[tuple[float, float, float]]:
+        """(φ^{w_j}, dφ^{w_j}/dφ, d²φ^{w_j}/dφ²) for every wheel (zeros for unsteered)."""
+        out = []
+        for wi in self.wheels:
+            if wi.group >= 0:
+                out.append(steering_angle(wi.spec.steering, wi.spec.position, q_seed[3 + wi.group]))
+            else:
+                out.append((0.0, 0.0, 0.0))
+        return out
+
+    def pin_configuration(self, q_seed: np.ndarray, steer: list | None = None) -> np.ndarray:
+        """Pinocchio configuration q_pin from the seed coordinates ``q_seed``."""
+        qp = np.empty(self.nq)
+        qp[0] = q_seed[0]
+        qp[1] = q_seed[1]
+        qp[2] = np.cos(q_seed[2])
+        qp[3] = np.sin(q_seed[2])
+        steer = self.steering_angles(q_seed) if steer is None else steer
+        for wi, (beta, _, _) in zip(self.wheels, steer):
+            if wi.steer_q >= 0:
+                qp[wi.steer_q] = beta
+        s_idx, q_idx = self._plat_cs
+        angles = q_seed[s_idx]
+        qp[q_idx] = np.cos(angles)
+        qp[q_idx + 1] = np.sin(angles)
+        s_idx, q_idx = self._arm_direct
+        qp[q_idx] = q_seed[s_idx]
+        s_idx, q_idx = self._arm_cs
+        if len(s_idx):
+            qp[q_idx] = np.cos(q_seed[s_idx])
+            qp[q_idx + 1] = np.sin(q_seed[s_idx])
+        return qp
+
+    def neutral_seed(self) -> np.ndarray:
+        """All coordinates zero, arm at its configured initial posture."""
+        q = np.zeros(self.n_seed)
+        if self.spec.arm is not None and self.spec.arm.initial is not None:
+            init = np.asarray(self.spec.arm.initial)
+            if init.size != self.n_arm:
+                raise ConfigError(self.spec.source, "arm.initial",
+                                  f"expected {self.n_arm} joint angles, got {init.size}")
+            q[self.seed_arm0:] = init
+        return q
+
+
+def build_mobile_manipulator(spec: RobotSpec) -> MobileManipulator:
+    """Build the Pinocchio model and coordinate maps for ``spec``."""
+    return MobileManipulator(spec)

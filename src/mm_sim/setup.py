@@ -1,0 +1,25 @@
+from setuptools import find_packages, setup
+
+package_name = 'mm_sim'
+
+setup(
+    name=package_name,
+    version='0.1.0',
+    packages=find_packages(exclude=['test']),
+    data_files=[
+        ('share/ament_index/resource_index/packages', ['resource/' + package_name]),
+        ('share/' + package_name, ['package.xml']),
+    ],
+    package_data={package_name: ['py.typed']},
+    install_requires=['setuptools'],
+    zip_safe=True,
+    maintainer='mm team',
+    maintainer_email='dev@mm-team.invalid',
+    description='Scenario runner, bag writer, mm CLI and ROS 2 nodes.',
+    license='Apache-2.0',
+    entry_points={
+        'console_scripts': [
+            'mm = mm_sim.cli:main'
+        ],
+    },
+)
