@@ -55,7 +55,6 @@ from __future__ import annotations
 import hashlib
 import importlib.util
 import os
-import sys
 import time
 from pathlib import Path
 
@@ -284,9 +283,14 @@ def _generate_source():
 
 
 def _source_key():
-    import sympy
+    try:        # avoid importing sympy on warm loads
+        from importlib.metadata import version
+        sympy_version = version("sympy")
+    except Exception:  # pragma: no cover
+        import sympy
+        sympy_version = sympy.__version__
     h = hashlib.sha256(Path(__file__).read_bytes())
-    h.update(sympy.__version__.encode())
+    h.update(sympy_version.encode())
     return h.hexdigest()[:16]
 
 

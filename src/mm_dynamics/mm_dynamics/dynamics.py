@@ -51,6 +51,20 @@ def joint_torques(mm, u: np.ndarray) -> np.ndarray:
     return tau
 
 
+def actuator_power(mm, u: np.ndarray, qdot_seed: np.ndarray) -> float:
+    """Power the actuators put in [W]: Σ τ_drive ṡ + Σ τ_φ φ̇ + Σ τ_arm q̇."""
+    _, nd = _actuator_map(mm)
+    spins = getattr(mm, "_drive_seed", None)
+    if spins is None:
+        spins = mm._drive_seed = np.array(
+            [wi.spin_seed for wi in mm.wheels if wi.spec.actuation == "driven"], int)
+    p = float(u[:nd] @ qdot_seed[spins])
+    p += float(u[nd:nd + mm.n_groups] @ qdot_seed[3:3 + mm.n_groups])
+    if mm.n_arm:
+        p += float(u[nd + mm.n_groups:] @ qdot_seed[mm.seed_arm0:])
+    return p
+
+
 def reduced_input(mm, S: np.ndarray, u: np.ndarray) -> np.ndarray:
     """Generalized active force of the actuators in η-space: Sᵀτ + E τ_φ (B(τ), eq. 20)."""
     _, nd = _actuator_map(mm)

@@ -15,7 +15,7 @@ from typing import Callable
 
 import numpy as np
 
-from .dynamics import forward_dynamics
+from .dynamics import actuator_power, forward_dynamics
 
 InputFn = Callable[[float, np.ndarray, np.ndarray], np.ndarray]
 LoadFn = Callable[[float, np.ndarray, np.ndarray], "np.ndarray | None"]
@@ -24,33 +24,43 @@ ORDER = 4
 
 
 def state_derivative(mm, t: float, q: np.ndarray, eta: np.ndarray, inputs: InputFn,
-                     load: LoadFn | None = None) -> tuple[np.ndarray, np.ndarray]:
-    """(q̇_seed, η̇) at time ``t`` [s] with actuator efforts ``inputs(t, q, η)``."""
+                     load: LoadFn | None = None) -> tuple[np.ndarray, np.ndarray, float]:
+    """(q̇_seed, η̇, actuator power [W]) at time ``t`` [s] with efforts ``inputs(t, q, η)``."""
     u = inputs(t, q, eta)
     w = load(t, q, eta) if load is not None else None
-    return forward_dynamics(mm, q, eta, u, w)
+    qd, ed = forward_dynamics(mm, q, eta, u, w)
+    return qd, ed, actuator_power(mm, u, qd)
 
 
 def rk4_step(mm, t: float, q: np.ndarray, eta: np.ndarray, dt: float, inputs: InputFn,
-             load: LoadFn | None = None) -> tuple[np.ndarray, np.ndarray]:
-    """One classical RK4 step of length ``dt`` [s]; returns the new (q_seed, η)."""
+             load: LoadFn | None = None) -> tuple[np.ndarray, np.ndarray, float]:
+    """One classical RK4 step of length ``dt`` [s].
+
+    Returns the new (q_seed, η) and the actuator work done during the step [J],
+    integrated with the same RK4 weights (4th order).
+    """
     h2 = 0.5 * dt
-    kq1, ke1 = state_derivative(mm, t, q, eta, inputs, load)
-    kq2, ke2 = state_derivative(mm, t + h2, q + h2 * kq1, eta + h2 * ke1, inputs, load)
-    kq3, ke3 = state_derivative(mm, t + h2, q + h2 * kq2, eta + h2 * ke2, inputs, load)
-    kq4, ke4 = state_derivative(mm, t + dt, q + dt * kq3, eta + dt * ke3, inputs, load)
+    kq1, ke1, p1 = state_derivative(mm, t, q, eta, inputs, load)
+    kq2, ke2, p2 = state_derivative(mm, t + h2, q + h2 * kq1, eta + h2 * ke1, inputs, load)
+    kq3, ke3, p3 = state_derivative(mm, t + h2, q + h2 * kq2, eta + h2 * ke2, inputs, load)
+    kq4, ke4, p4 = state_derivative(mm, t + dt, q + dt * kq3, eta + dt * ke3, inputs, load)
     s = dt / 6.0
-    return q + s * (kq1 + 2.0 * kq2 + 2.0 * kq3 + kq4), eta + s * (ke1 + 2.0 * ke2 + 2.0 * ke3 + ke4)
+    return (q + s * (kq1 + 2.0 * kq2 + 2.0 * kq3 + kq4), eta + s * (ke1 + 2.0 * ke2 + 2.0 * ke3 + ke4),
+            s * (p1 + 2.0 * p2 + 2.0 * p3 + p4))
 
 
 def integrate(mm, t: float, q: np.ndarray, eta: np.ndarray, duration: float, dt: float,
               inputs: InputFn, load: LoadFn | None = None, substeps: int = 1
-              ) -> tuple[np.ndarray, np.ndarray]:
-    """Advance by ``duration`` [s] in steps of ``dt`` split into ``substeps`` RK4 substeps."""
+              ) -> tuple[np.ndarray, np.ndarray, float]:
+    """Advance by ``duration`` [s] in steps of ``dt`` split into ``substeps`` RK4 substeps.
+
+    Returns the final (q_seed, η) and the actuator work [J]."""
     n = int(round(duration / dt))
     if abs(n * dt - duration) > 1e-9 * max(1.0, duration):
         raise ValueError(f"duration {duration} is not a multiple of dt {dt}")
     h = dt / substeps
+    work = 0.0
     for k in range(n * substeps):
-        q, eta = rk4_step(mm, t + k * h, q, eta, h, inputs, load)
-    return q, eta
+        q, eta, dw = rk4_step(mm, t + k * h, q, eta, h, inputs, load)
+        work += dw
+    return q, eta, work

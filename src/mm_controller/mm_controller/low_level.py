@@ -1,0 +1,56 @@
+"""Per-robot actuator laws (no ROS).  The centralized team controller arrives with a later issue.
+
+``DriveSteerPD`` is the law of seed 001 Example 1: constant traction torque and a PD
+steering law τ_s = −k_p (φ − φ_ref(t)) − k_d φ̇, optionally with the arm held by a joint
+PD plus gravity compensation τ = G_arm(q) + K_p (q_ref − q) − K_d q̇.
+"""
+
+from __future__ import annotations
+
+from typing import Callable
+
+import numpy as np
+import pinocchio as pin
+
+from mm_dynamics.dynamics import actuator_names
+
+ReferenceFn = Callable[[float], tuple[float, float]]
+
+
+class DriveSteerPD:
+    """Actuator vector u(t, q, η) in the order of :func:`mm_dynamics.dynamics.actuator_names`.
+
+    Parameters
+    ----------
+    mm : MobileManipulator
+    drive_torque : {wheel name: τ_d [N m]} for driven wheels (others get 0).
+    steer : {group: (k_p [N m/rad], k_d [N m s/rad], reference r(t) -> (φ_ref, φ̇_ref))}.
+    arm_hold : optional (k_p, k_d, q_ref (n_arm,)) joint gains [N m/rad, N m s/rad].
+    """
+
+    def __init__(self, mm, drive_torque: dict[str, float],
+                 steer: dict[str, tuple[float, float, ReferenceFn]],
+                 arm_hold: tuple[float, float, np.ndarray] | None = None) -> None:
+        self.mm = mm
+        names = actuator_names(mm)
+        self.n_u = len(names)
+        self.u_const = np.zeros(self.n_u)
+        for wheel, tau in drive_torque.items():
+            self.u_const[names.index(f"{wheel}_drive")] = tau
+        self.steer = [(names.index(f"{g}_steer"), 3 + mm.groups.index(g), mm.eta_group0 + mm.groups.index(g),
+                       kp, kd, ref) for g, (kp, kd, ref) in steer.items()]
+        self.arm_hold = arm_hold
+        self.arm_u0 = self.n_u - mm.n_arm
+
+    def __call__(self, t: float, q: np.ndarray, eta: np.ndarray) -> np.ndarray:
+        u = self.u_const.copy()
+        for iu, iq, ie, kp, kd, ref in self.steer:
+            r, _ = ref(t)
+            u[iu] = -kp * (q[iq] - r) - kd * eta[ie]
+        if self.arm_hold is not None:
+            mm = self.mm
+            kp, kd, q_ref = self.arm_hold
+            G = pin.computeGeneralizedGravity(mm.model, mm.data, mm.pin_configuration(q))
+            qa = q[mm.seed_arm0:]
+            u[self.arm_u0:] = G[mm.arm_v0:] + kp * (q_ref - qa) - kd * eta[mm.eta_arm0:]
+        return u
