@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import struct
 import sys
+import warnings
 from pathlib import Path
 
 import numpy as np
@@ -18,7 +19,10 @@ except ModuleNotFoundError:  # editable install made before the package had modu
 
 from mm_sim.bag import msgdefs, qos_profile  # noqa: E402
 from mcap.reader import make_reader  # noqa: E402
-from mcap_ros2.reader import read_ros2_messages  # noqa: E402
+
+with warnings.catch_warnings():  # mcap_ros2.reader warns about its own deprecation on import
+    warnings.simplefilter("ignore", DeprecationWarning)
+    from mcap_ros2.reader import read_ros2_messages  # noqa: E402
 from rosbags.highlevel import AnyReader  # noqa: E402
 from rosbags.typesys import get_types_from_msg  # noqa: E402
 
@@ -115,6 +119,7 @@ def bag(tmp_path: Path) -> Path:
 def test_odometry_definition() -> None:
     text = message_definition("nav_msgs/msg/Odometry")
     assert text == message_definition("nav_msgs/Odometry")
+    assert message_definition("nav_msgs/msg/Odometry") is text  # cached
     assert text.startswith(Path(sys.prefix, "share/nav_msgs/msg/Odometry.msg").read_text())
     for dep in ("geometry_msgs/PoseWithCovariance", "std_msgs/Header", "builtin_interfaces/Time",
                 "geometry_msgs/Pose", "geometry_msgs/Point", "geometry_msgs/Quaternion",
@@ -179,6 +184,7 @@ def test_custom_package_definition(demo_share: Path) -> None:
     head, *sections = text.split(f"\n{SEP}\n")
     assert head.startswith("# A made-up message")
     assert "std_msgs/Header header" in head and "\nHeader header" not in head
+    assert "builtin_interfaces/Duration timeout" in head
     names = [s.split("\n", 1)[0] for s in sections]
     # depth first, sorted, each once
     assert names == ["MSG: builtin_interfaces/Duration", "MSG: demo_msgs/Item",
@@ -230,9 +236,10 @@ def test_custom_package_roundtrip(demo_share: Path, tmp_path: Path) -> None:
     assert default.gain == 2.5 and len(default.items) == 0 and len(default.pair) == 2
     assert reader.typestore.fielddefs  # types came from the bag's own schema
 
-    (decoded, _) = [m.ros_msg for m in read_ros2_messages(str(path / "demo_0.mcap"))]
-    assert decoded.MODE_B if hasattr(decoded, "MODE_B") else True
-    assert decoded.items[0].values == [1.0, 2.0] and decoded.tag == "abc"
+    decoded, decoded_default = [m.ros_msg for m in read_ros2_messages(str(path / "demo_0.mcap"))]
+    assert decoded.tag == "abc" and decoded.header.stamp.nanosec == 4
+    assert list(decoded.items[0].values) == [1.0, 2.0] and decoded.pair[0].name == "p"
+    assert list(decoded_default.counts) == [1, 2, 3] and decoded_default.gain == 2.5
 
 
 # --------------------------------------------------------------------------- #

@@ -154,6 +154,17 @@ class MobileManipulator:
             self.mount_frame = model.addFrame(pin.Frame("mm", self.base_joint, self.base_frame,
                                                         mount, pin.FrameType.OP_FRAME))
         self.mount_placement = mount
+        for wi in self.wheels:  # appendModel may renumber frames and joints: look up by name
+            jspin = model.getJointId(f"{wi.spec.name}_spin")
+            wi.spin_v = model.joints[jspin].idx_v
+            wi.center_frame = model.getFrameId(f"{wi.spec.name}_spin")
+            if wi.steer_v >= 0:
+                js = model.joints[model.getJointId(f"{wi.spec.name}_steer")]
+                wi.steer_v, wi.steer_q = js.idx_v, js.idx_q
+            if wi.swivel_v >= 0:
+                wi.swivel_v = model.joints[model.getJointId(f"{wi.spec.name}_swivel")].idx_v
+        self.base_joint = model.getJointId("base")
+        self.base_frame = model.getFrameId("base")
         self.model = model
         self.data = model.createData()
         self.nv = model.nv

@@ -12,9 +12,10 @@ The layout follows rosbag2 Jazzy's ``LocalMessageDefinitionSource``: the texts
 are copied verbatim, dependencies are visited depth first in sorted order and
 each one appears once.  Unlike rosbag2 this module parses field lines properly,
 so bounded strings (``string<=256``), ``wstring`` and bounded arrays
-(``Type[<=3]``) are never mistaken for message types, ``pkg/msg/Type``
-references are accepted, and a bare ``Header`` resolves to ``std_msgs/Header``
-(the field line is rewritten to ``std_msgs/Header`` so that every reader agrees).
+(``Type[<=3]``) are never mistaken for message types, and two forms that
+rosidl itself rejects are accepted: a bare ``Header`` (resolved to
+``std_msgs/Header``) and ``pkg/msg/Type``.  Their field lines are rewritten to
+``pkg/Type`` in the embedded text so that every schema reader agrees.
 
 No ROS client library is needed: this is plain file reading and string work.
 """
@@ -110,7 +111,7 @@ class MessageSpec:
         The file it was read from.
     text : str
         The text to embed in a schema (the file verbatim, except that a bare
-        ``Header`` type is written ``std_msgs/Header``).
+        ``Header`` or a ``pkg/msg/Type`` field type is written ``pkg/Type``).
     fields : tuple of FieldSpec
         Fields in declaration order (constants are not fields).
     constants : tuple of (str, str, str)
@@ -377,10 +378,11 @@ def _parse(type_name: str, pkg: str, path: Path, text: str) -> MessageSpec:
                 raise bad(str(err)) from None
             primitive = False
             deps.add(resolved)
-            if base == "Header":
-                # Make the reference explicit so every schema reader resolves it alike.
-                start = raw_line.index("Header")
-                raw_line = raw_line[:start] + "std_msgs/Header" + raw_line[start + len("Header"):]
+            if base == "Header" or base.count("/") == 2:
+                # Write the reference as pkg/Type so that every schema reader
+                # (rosidl-based ones know neither form) resolves it alike.
+                start = raw_line.index(base)
+                raw_line = raw_line[:start] + resolved + raw_line[start + len(base):]
                 rewritten = True
         fields.append(FieldSpec(
             name=field_name,

@@ -36,6 +36,7 @@ import array as _array
 import functools
 import operator
 import os
+import re
 import warnings
 from collections.abc import Callable, Mapping
 from pathlib import Path
@@ -236,37 +237,68 @@ def _message_array_converter(where: str, field: FieldSpec,
 
 
 @functools.lru_cache(maxsize=None)
+def _needs_fill(type_name: str) -> bool:
+    """Whether an *absent* message of this type would trip mcap_ros2's lookup.
+
+    mcap_ros2 encodes an absent nested message (and the padding of a short
+    fixed array) from ``{}``; a field named like a dict attribute (``values``,
+    ``items``, ...) is then looked up with ``getattr`` and the bound dict method
+    gets encoded.  Such messages must be filled in before encoding.
+    """
+    return any(
+        f.name in _DICT_ATTRS
+        or (not f.is_primitive and f.array in (None, "fixed") and _needs_fill(f.type))
+        for f in message_fields(type_name)
+    )
+
+
+@functools.lru_cache(maxsize=None)
 def _preparer(type_name: str) -> Callable[[Any], Any] | None:
     """Build the function that turns a user message into what mcap_ros2 encodes.
 
     It converts numpy arrays (and other iterables) to lists or bytes, checks
     fixed and bounded array lengths (mcap_ros2 would silently pad, truncate, or
-    append to the caller's list), and fills in dict-attribute-named fields.
+    append to the caller's list), and fills in what :func:`_needs_fill` flags.
     Only fields whose subtree needs one of these are visited; ``None`` means the
     message can go to the encoder as it is.  Input objects are never modified:
     a dict is shallow-copied only when one of its entries changes.
     """
     fields = message_fields(type_name)
     names = tuple(f.name for f in fields)
-    steps: list[tuple[str, Callable[[Any], Any] | None, bool]] = []
+    # (name, convert present value or None, make value for an absent field or None)
+    steps: list[tuple[str, Callable[[Any], Any] | None, Callable[[], Any] | None]] = []
     for f in fields:
         where = f"{type_name}.{f.name}"
         fn: Callable[[Any], Any] | None
+        fill: Callable[[], Any] | None = None
         if f.is_primitive:
             fn = _primitive_array_converter(where, f) if f.array else None
+            if f.array and f.default is not None:
+                # mcap_ros2 ignores (unbounded) or trips over (fixed) array defaults
+                fill = functools.partial(_identity, fn(_array_default(where, f)))
         else:
             sub = _preparer(f.type)
             fn = _message_array_converter(where, f, sub) if f.array else sub
-        must_exist = f.name in _DICT_ATTRS
-        if fn is not None or must_exist:
-            steps.append((f.name, fn, must_exist))
+            if sub is not None and _needs_fill(f.type):
+                if f.array is None:
+                    fill = functools.partial(sub, {})
+                elif f.array == "fixed":
+                    size = f.size or 0
+                    fill = functools.partial(lambda s, n: [s({}) for _ in range(n)], sub, size)
+        if fill is None and f.name in _DICT_ATTRS:
+            fill = _none
+        if fn is not None or fill is not None:
+            steps.append((f.name, fn, fill))
     if not steps:
         return None
     plan = tuple(steps)
+    fill_none = _needs_fill(type_name)
 
     def prepare(msg: Any) -> Any:
         if msg is None:
-            return None
+            if not fill_none:
+                return None
+            msg = {}
         if isinstance(msg, dict):
             get = msg.get
         elif isinstance(msg, Mapping):
@@ -279,24 +311,53 @@ def _preparer(type_name: str) -> Callable[[Any], Any] | None:
                 return getattr(obj, name, default)
 
         out = None
-        for name, fn, must_exist in plan:
+        for name, fn, fill in plan:
             value = get(name, _UNSET)
-            if value is _UNSET:
-                if must_exist:
-                    if out is None:
-                        out = _as_dict(msg, names)
-                    out[name] = None
+            if value is _UNSET or value is None:
+                if fill is None or (value is None and fill is _none):
+                    continue
+                new = fill()
+            elif fn is None:
                 continue
-            if value is None or fn is None:
-                continue
-            new = fn(value)
-            if new is not value:
-                if out is None:
-                    out = _as_dict(msg, names)
-                out[name] = new
+            else:
+                new = fn(value)
+                if new is value:
+                    continue
+            if out is None:
+                out = _as_dict(msg, names)
+            out[name] = new
         return msg if out is None else out
 
     return prepare
+
+
+def _none() -> None:
+    return None
+
+
+def _identity(value: Any) -> Any:
+    return value
+
+
+_INT_TYPES = frozenset({"byte", "char", "int8", "uint8", "int16", "uint16", "int32", "uint32", "int64", "uint64"})
+
+
+def _array_default(where: str, field: FieldSpec) -> tuple[Any, ...]:
+    """Parse an array default such as ``[1, 2, 3]`` or ``["a", 'b']`` of a ``.msg`` field."""
+    try:
+        items = yaml.safe_load(field.default)
+        if not isinstance(items, list):
+            raise ValueError("not a [...] list")
+        t = field.type
+        if t in ("float32", "float64"):
+            return tuple(float(x) for x in items)
+        if t in _INT_TYPES:
+            return tuple(x if isinstance(x, int) else int(str(x), 0) for x in items)
+        if t == "bool":
+            return tuple(bool(x) for x in items)
+        return tuple(str(x) for x in items)
+    except Exception as err:
+        raise ValueError(f"{where}: cannot parse array default {field.default!r}: {err}") from None
 
 
 def _as_dict(msg: Any, names: tuple[str, ...]) -> dict[str, Any]:
@@ -305,9 +366,32 @@ def _as_dict(msg: Any, names: tuple[str, ...]) -> dict[str, Any]:
     return {n: getattr(msg, n) for n in names if hasattr(msg, n)}
 
 
+_ARRAY_FIELD_WITH_DEFAULT = re.compile(
+    r"^(\s*[A-Za-z0-9_/]+(?:<=\d+)?\[[^\]]*\][ \t]+[A-Za-z][A-Za-z0-9_]*)[ \t]+\S.*$"
+)
+
+
+def _strip_array_defaults(definition: str) -> str:
+    """Drop array default values from a definition (for the encoder's copy only).
+
+    mcap_ros2 0.6 refuses to encode any array field that has a default value
+    ("Default value for primitive types cannot be an array"), even when the
+    message provides the array; :func:`_preparer` applies those defaults itself.
+    """
+    lines = definition.split("\n")
+    for i, line in enumerate(lines):
+        hash_at = line.find("#")
+        body = line if hash_at < 0 else line[:hash_at]
+        if "[" in body and "=" not in body:
+            match = _ARRAY_FIELD_WITH_DEFAULT.match(body)
+            if match:
+                lines[i] = match.group(1)
+    return "\n".join(lines)
+
+
 @functools.lru_cache(maxsize=None)
 def _encoder(type_name: str, definition: str) -> Callable[[Any], bytes]:
-    encoders = serialize_dynamic(type_name, definition)
+    encoders = serialize_dynamic(type_name, _strip_array_defaults(definition))
     return encoders[type_name]
 
 
@@ -387,7 +471,7 @@ class BagWriter:
         self._path = path
         self._file_name = f"{name}_0.mcap"
         self._mcap_path = path / self._file_name
-        self._closed = False
+        self._closed = True  # until the MCAP file is started
         self._fh = open(self._mcap_path, "xb", buffering=1 << 20)  # noqa: SIM115
         try:
             self._mcap = _McapWriter(self._fh, chunk_size=chunk_size, compression=_COMPRESSION[key])
@@ -395,6 +479,7 @@ class BagWriter:
         except BaseException:
             self._fh.close()
             raise
+        self._closed = False
         self._add_message = self._mcap.add_message
         self._schemas: dict[str, int] = {}
         self._entries: dict[str, _Topic] = {}   # every registered topic, in order

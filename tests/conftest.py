@@ -1,0 +1,42 @@
+"""Shared fixtures: the shipped robot files, built once per test session."""
+
+from __future__ import annotations
+
+import sys
+from pathlib import Path
+
+import pytest
+
+ROOT = Path(__file__).resolve().parents[1]
+CONFIG = ROOT / "config"
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+
+
+def build(name: str):
+    from mm_dynamics.config import load_robot_spec
+    from mm_dynamics.model import build_mobile_manipulator
+
+    return build_mobile_manipulator(load_robot_spec(CONFIG / "robots" / f"{name}.yaml"))
+
+
+@pytest.fixture(scope="session")
+def tricycle():
+    return build("example1_tricycle")
+
+
+@pytest.fixture(scope="session")
+def tricycle_arm():
+    return build("example1_tricycle_arm")
+
+
+@pytest.fixture(scope="session")
+def diff_drive():
+    return build("diff_drive_castor")
+
+
+@pytest.fixture(scope="session")
+def ackermann():
+    return build("ackermann4")
+
+
+ALL_ROBOTS = ["example1_tricycle", "example1_tricycle_arm", "diff_drive_castor", "ackermann4"]
