@@ -25,8 +25,12 @@ Two coordinate sets are kept (see README "Coordinates"):
 
 from __future__ import annotations
 
+import contextlib
+import os
+import sys
 from dataclasses import dataclass
 from pathlib import Path
+from xml.etree import ElementTree
 
 import numpy as np
 import pinocchio as pin
@@ -55,6 +59,20 @@ def _rpy(rpy: tuple[float, float, float]) -> np.ndarray:
     return pin.rpy.rpyToMatrix(*rpy)
 
 
+@contextlib.contextmanager
+def _quiet_stderr():
+    """Silence C-level writes to file descriptor 2 for the duration of the block."""
+    sys.stderr.flush()
+    saved = os.dup(2)
+    try:
+        with open(os.devnull, "wb") as null:
+            os.dup2(null.fileno(), 2)
+        yield
+    finally:
+        os.dup2(saved, 2)
+        os.close(saved)
+
+
 def _load_arm(spec: RobotSpec) -> pin.Model:
     arm = spec.arm
     assert arm is not None
@@ -62,7 +80,12 @@ def _load_arm(spec: RobotSpec) -> pin.Model:
     if not path.is_file():
         raise ConfigError(spec.source, "arm.urdf", f"file not found: {path}")
     try:
-        model = pin.buildModelFromUrdf(str(path))
+        ElementTree.parse(path)
+    except ElementTree.ParseError as exc:
+        raise ConfigError(spec.source, "arm.urdf", f"cannot parse {path.name}: {exc}") from None
+    try:
+        with _quiet_stderr():  # urdfdom prints its own diagnostics on fd 2
+            model = pin.buildModelFromUrdf(str(path))
     except Exception as exc:  # Pinocchio raises ValueError/RuntimeError with long texts
         first = str(exc).strip().splitlines()[0] if str(exc).strip() else type(exc).__name__
         raise ConfigError(spec.source, "arm.urdf", f"cannot parse {path.name}: {first}") from None

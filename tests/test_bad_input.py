@@ -1,0 +1,112 @@
+"""Bad input → `mm: error: FILE: KEY: reason` on one line, exit status 2, no traceback."""
+
+from __future__ import annotations
+
+import os
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+import yaml
+
+from conftest import CONFIG
+
+MM = Path(sys.executable).with_name("mm")
+
+
+def _robot(tmp_path, mutate, arm=True):
+    data = yaml.safe_load((CONFIG / "robots" / "example1_tricycle_arm.yaml").read_text())
+    data["arm"]["urdf"] = str(CONFIG / "arms" / "mm_arm6.urdf")
+    if not arm:
+        del data["arm"]
+    mutate(data)
+    path = tmp_path / "robot.yaml"
+    path.write_text(yaml.safe_dump(data))
+    return path
+
+
+def _scenario(tmp_path, robot_path, mutate=lambda s: None):
+    data = yaml.safe_load((CONFIG / "scenarios" / "example1_circle.yaml").read_text())
+    data["robots"][0]["robot"] = str(robot_path)
+    mutate(data)
+    path = tmp_path / "scenario.yaml"
+    path.write_text(yaml.safe_dump(data))
+    return path
+
+
+def _run(*args):
+    env = {k: v for k, v in os.environ.items()}
+    return subprocess.run([str(MM), *map(str, args)], capture_output=True, text=True, env=env, timeout=120)
+
+
+def _set(path, value):
+    def mutate(d):
+        node = d
+        for k in path[:-1]:
+            node = node[k]
+        node[path[-1]] = value
+    return mutate
+
+
+CASES = [
+    ("missing urdf", _set(["arm", "urdf"], "/nonexistent/arm.urdf"), "robot.yaml: arm.urdf: file not found"),
+    ("unknown wheel kind", lambda d: d["wheels"][1].update(kind="mecanum"), "robot.yaml: wheels[1].kind: unknown value 'mecanum'"),
+    ("negative mass", _set(["platform", "mass"], -3.0), "robot.yaml: platform.mass: must be positive"),
+    ("zero radius", lambda d: d["wheels"][0].update(radius=0.0), "robot.yaml: wheels[0].radius: must be positive"),
+    ("unknown key", lambda d: d["platform"].update(colour="red"), "robot.yaml: platform.colour: unknown key"),
+    ("string mass", lambda d: d["wheels"][2].update(mass="heavy"), "robot.yaml: wheels[2].mass: expected a number"),
+    ("bad mobility", _set(["platform", "mobility"], [{"front": 1.0}, {"rear_left": 1.0}]),
+     "robot.yaml: platform.mobility: the wheels give 1 mobility degree(s) but 2 speed(s) are listed"),
+]
+
+
+@pytest.mark.parametrize("label,mutate,expected", CASES, ids=[c[0] for c in CASES])
+def test_bad_robot_file(tmp_path, label, mutate, expected):
+    robot = _robot(tmp_path, mutate)
+    res = _run("sim", _scenario(tmp_path, robot), "--duration", "0.1")
+    assert res.returncode == 2, res.stderr
+    lines = res.stderr.strip().splitlines()
+    assert len(lines) == 1 and "Traceback" not in res.stderr, res.stderr
+    assert lines[0].startswith("mm: error: ") and expected in lines[0], lines[0]
+
+
+def test_malformed_urdf(tmp_path):
+    bad = tmp_path / "bad.urdf"
+    bad.write_text("<robot name='x'><link name='a'></robot")
+    robot = _robot(tmp_path, _set(["arm", "urdf"], str(bad)))
+    res = _run("sim", _scenario(tmp_path, robot), "--duration", "0.1")
+    assert res.returncode == 2
+    line = res.stderr.strip()
+    assert "\n" not in line and "robot.yaml: arm.urdf: cannot parse bad.urdf" in line, line
+    bad.write_text("<robot name='x'><joint name='j' type='revolute'/></robot>")  # XML, not a URDF
+    res = _run("sim", _scenario(tmp_path, robot), "--duration", "0.1")
+    line = res.stderr.strip()
+    assert res.returncode == 2 and "\n" not in line and "arm.urdf: cannot parse bad.urdf" in line, line
+
+
+def test_bad_scenario_keys(tmp_path):
+    robot = _robot(tmp_path, lambda d: None, arm=False)
+    res = _run("sim", _scenario(tmp_path, robot, lambda s: s["rates"].update(physics_dtt=0.1)), "--duration", "0.1")
+    assert res.returncode == 2 and "scenario.yaml: rates.physics_dtt: unknown key" in res.stderr
+    res = _run("sim", _scenario(tmp_path, robot, lambda s: s["robots"][0]["control"]["drive_torque"].update(rear_left=1.0)))
+    assert res.returncode == 2 and "control.drive_torque.rear_left: wheel is not driven" in res.stderr
+    (tmp_path / "broken.yaml").write_text("robots: [unclosed")
+    res = _run("sim", tmp_path / "broken.yaml")
+    assert res.returncode == 2 and "broken.yaml: line" in res.stderr and "invalid YAML" in res.stderr
+    res = _run("sim", tmp_path / "absent.yaml")
+    assert res.returncode == 2 and "absent.yaml: <file>: cannot read" in res.stderr
+
+
+def test_core_packages_import_no_rclpy():
+    code = ("import sys, mm_dynamics.dynamics, mm_dynamics.integrator, mm_object_fem, mm_controller.low_level, "
+            "mm_sim.runner, mm_sim.bag; "
+            "bad = [m for m in sys.modules if m.split('.')[0] in ('rclpy', 'rosidl_runtime_py')]; "
+            "print(bad); sys.exit(1 if bad else 0)")
+    res = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120)
+    assert res.returncode == 0, res.stdout + res.stderr
+    src = Path(__file__).resolve().parents[1] / "src"
+    for pkg in ("mm_dynamics", "mm_object_fem", "mm_controller"):
+        for f in (src / pkg / pkg).rglob("*.py"):
+            text = f.read_text()
+            assert "import rclpy" not in text and "from rclpy" not in text, f
