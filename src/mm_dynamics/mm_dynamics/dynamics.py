@@ -19,6 +19,7 @@ from dataclasses import dataclass
 
 import numpy as np
 import pinocchio as pin
+from scipy.linalg.lapack import dposv
 
 from .nonholonomic import rolling_constraint_matrix, velocity_maps
 
@@ -110,7 +111,10 @@ def reduced_dynamics(mm, q_seed: np.ndarray, eta: np.ndarray) -> ReducedDynamics
 
 def forward_dynamics(mm, q_seed: np.ndarray, eta: np.ndarray, u: np.ndarray,
                      ee_wrench: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray]:
-    """(q̇_seed, η̇) from eq. (20) solved for η̇.
+    """(q̇_seed, η̇) from eq. (20) solved for η̇: Q η̇ = B(τ − F_e) − f − g.
+
+    The hot path of every simulation step: one CRBA, one RNEA (M Ṡη + C v + G in one
+    call) and a Cholesky solve of the (n_eta × n_eta) system.
 
     Parameters
     ----------
@@ -123,14 +127,19 @@ def forward_dynamics(mm, q_seed: np.ndarray, eta: np.ndarray, u: np.ndarray,
     qp = mm.pin_configuration(q_seed, steer)
     model, data = mm.model, mm.data
     M = pin.crba(model, data, qp)
-    tau = joint_torques(mm, u) - pin.rnea(model, data, qp, S @ eta, sd)
+    drive_v, nd = _actuator_map(mm)
+    tau = -pin.rnea(model, data, qp, S @ eta, sd)
+    tau[drive_v] += u[:nd]
+    if mm.n_arm:
+        tau[mm.arm_v0:] += u[nd + mm.n_groups:]
     if ee_wrench is not None:
         tau += ee_jacobian(mm, qp).T @ ee_wrench
     rhs = S.T @ tau
-    _, nd = _actuator_map(mm)
-    rhs[mm.eta_group0:mm.eta_arm0] += u[nd:nd + mm.n_groups]
-    MS = M @ S
-    eta_dot = np.linalg.solve(S.T @ MS, rhs)
+    if mm.n_groups:
+        rhs[mm.eta_group0:mm.eta_arm0] += u[nd:nd + mm.n_groups]
+    _, eta_dot, info = dposv(S.T @ (M @ S), rhs)
+    if info != 0:
+        raise FloatingPointError(f"reduced mass matrix Q not positive definite (LAPACK info {info})")
     return qd, eta_dot
 
 

@@ -21,31 +21,93 @@ so Σ = (GᵀG)⁻¹ (W X)ᵀ.  Redundant lateral rows (two wheels on one axle) 
 
 from __future__ import annotations
 
+import math
+from dataclasses import dataclass
+
 import numpy as np
 import pinocchio as pin
 
 from .errors import ConfigError
 
 
-def _oriented(mm):
-    """Per-model constant arrays for fixed and steered wheels (cached on the model)."""
-    cache = getattr(mm, "_oriented_cache", None)
+@dataclass(frozen=True)
+class _Wheel:
+    """Constants of one fixed or steered wheel used in the hot loop."""
+
+    k: int            # index in mm.wheels
+    lx: float
+    ly: float
+    inv_r: float
+    spin_v: int
+    spin_seed: int
+    heading: float    # fixed wheels
+    group: int        # steered: steering group, else -1
+    steer_v: int
+
+
+@dataclass(frozen=True)
+class _Castor:
+    sx: float
+    sy: float
+    inv_d: float
+    inv_r: float
+    swivel_v: int
+    spin_v: int
+    swivel_seed: int
+    spin_seed: int
+
+
+@dataclass(frozen=True)
+class _Layout:
+    wheels: tuple[_Wheel, ...]
+    castors: tuple[_Castor, ...]
+    mobility: tuple[tuple[tuple[int, float], ...], ...]  # per speed: (wheel position in ``wheels``, weight)
+    s_template: np.ndarray   # S with the constant arm identity block filled in
+    s_rows: np.ndarray       # (nnz,) row indices of the configuration-dependent entries of S
+    s_cols: np.ndarray
+    s_flat: np.ndarray       # the same entries as flat indices
+
+
+def _layout(mm) -> _Layout:
+    """Per-model constants for :func:`velocity_maps` (built once, cached on the model)."""
+    cache = getattr(mm, "_nh_layout", None)
     if cache is not None:
         return cache
-    ids = [k for k, wi in enumerate(mm.wheels) if wi.spec.kind != "castor"]
-    lx = np.array([mm.wheels[k].spec.position[0] for k in ids])
-    ly = np.array([mm.wheels[k].spec.position[1] for k in ids])
-    radius = np.array([mm.wheels[k].spec.radius for k in ids])
-    names = [mm.wheels[k].spec.name for k in ids]
-    weights = np.zeros((mm.n_mobility, len(ids)))
-    for i, item in enumerate(mm.spec.platform.mobility):
-        for wname, wgt in item.items():
-            weights[i, names.index(wname)] = wgt
-    spin_v = np.array([mm.wheels[k].spin_v for k in ids], int)
-    steered = [(j, mm.wheels[k]) for j, k in enumerate(ids) if mm.wheels[k].group >= 0]
-    castors = [wi for wi in mm.wheels if wi.spec.kind == "castor"]
-    cache = (ids, lx, ly, radius, weights, spin_v, steered, castors)
-    mm._oriented_cache = cache
+    wheels = []
+    for k, wi in enumerate(mm.wheels):
+        w = wi.spec
+        if w.kind == "castor":
+            continue
+        wheels.append(_Wheel(k, w.position[0], w.position[1], 1.0 / w.radius, wi.spin_v, wi.spin_seed,
+                             w.heading, wi.group, wi.steer_v))
+    castors = tuple(_Castor(wi.spec.position[0], wi.spec.position[1], 1.0 / wi.spec.trail, 1.0 / wi.spec.radius,
+                            wi.swivel_v, wi.spin_v, wi.swivel_seed, wi.spin_seed)
+                    for wi in mm.wheels if wi.spec.kind == "castor")
+    names = [mm.wheels[w.k].spec.name for w in wheels]
+    mobility = tuple(tuple((names.index(n), wgt) for n, wgt in item.items()) for item in mm.spec.platform.mobility)
+    dm = mm.n_mobility
+    rows, cols = [], []
+    for r in range(3):                       # twist = Σ ξ
+        for c in range(dm):
+            rows.append(r), cols.append(c)
+    for w in wheels:                         # spins
+        for c in range(dm):
+            rows.append(w.spin_v), cols.append(c)
+    for w in wheels:                         # steering joints
+        if w.group >= 0:
+            rows.append(w.steer_v), cols.append(mm.eta_group0 + w.group)
+    for c_ in castors:                       # castor swivel and spin
+        for c in range(dm):
+            rows.append(c_.swivel_v), cols.append(c)
+        for c in range(dm):
+            rows.append(c_.spin_v), cols.append(c)
+    template = np.zeros((mm.nv, mm.n_eta))
+    if mm.n_arm:
+        template[mm.arm_v0:, mm.eta_arm0:] = np.eye(mm.n_arm)
+    rows_a, cols_a = np.array(rows, int), np.array(cols, int)
+    cache = _Layout(tuple(wheels), castors, mobility, template, rows_a, cols_a,
+                    np.ravel_multi_index((rows_a, cols_a), template.shape))
+    mm._nh_layout = cache
     return cache
 
 
@@ -58,22 +120,37 @@ def _rows(beta, lx, ly):
 
 def check_mobility(mm) -> None:
     """Degree of mobility δm = 3 − rank C₁ must equal the number of mobility speeds."""
-    ids, lx, ly, _, weights, *_ = _oriented(mm)
+    lay = _layout(mm)
     src = mm.spec.source
-    if not ids:
+    if not lay.wheels:
         raise ConfigError(src, "wheels", "need at least one fixed or steered wheel")
-    beta = np.array([mm.wheels[k].spec.heading for k in ids])
-    X, Y = _rows(beta, lx, ly)
-    rank = np.linalg.matrix_rank(Y, tol=1e-9)
-    dm = 3 - rank
+    lx = np.array([w.lx for w in lay.wheels])
+    ly = np.array([w.ly for w in lay.wheels])
+    X, Y = _rows(np.array([w.heading for w in lay.wheels]), lx, ly)
+    dm = 3 - np.linalg.matrix_rank(Y, tol=1e-9)
     if dm != mm.n_mobility:
         raise ConfigError(src, "platform.mobility",
                           f"the wheels give {dm} mobility degree(s) but {mm.n_mobility} speed(s) are listed")
     if dm == 0:
         raise ConfigError(src, "wheels", "the wheel layout admits no motion")
-    G = np.vstack([Y, weights @ X])
-    if np.linalg.matrix_rank(G, tol=1e-9) != 3:
+    weights = np.zeros((dm, len(lay.wheels)))
+    for i, item in enumerate(lay.mobility):
+        for j, wgt in item:
+            weights[i, j] = wgt
+    if np.linalg.matrix_rank(np.vstack([Y, weights @ X]), tol=1e-9) != 3:
         raise ConfigError(src, "platform.mobility", "the mobility speeds do not fix the platform twist")
+
+
+def _inv3_sym(a00, a01, a02, a11, a12, a22):
+    """Inverse of a symmetric positive-definite 3×3 matrix by cofactors (scalars, row-major 9-tuple)."""
+    c00 = a11 * a22 - a12 * a12
+    c01 = a02 * a12 - a01 * a22
+    c02 = a01 * a12 - a02 * a11
+    c11 = a00 * a22 - a02 * a02
+    c12 = a01 * a02 - a00 * a12
+    c22 = a00 * a11 - a01 * a01
+    inv_det = 1.0 / (a00 * c00 + a01 * c01 + a02 * c02)
+    return (c00 * inv_det, c01 * inv_det, c02 * inv_det, c11 * inv_det, c12 * inv_det, c22 * inv_det)
 
 
 def velocity_maps(mm, q_seed: np.ndarray, eta: np.ndarray, steer: list | None = None):
@@ -91,66 +168,110 @@ def velocity_maps(mm, q_seed: np.ndarray, eta: np.ndarray, steer: list | None = 
     S : (nv, n_eta) with v = S(q) η (Pinocchio velocity).
     sdot_eta : (nv,) Ṡ(q, q̇) η.
     qdot_seed : (n_seed,) time derivative of q_seed.
+
+    Notes
+    -----
+    Written with scalar arithmetic on purpose: the platform part is a handful of
+    3-vectors, where numpy's per-call overhead would dominate (see bench/).
     """
-    ids, lx, ly, radius, weights, spin_v, steered, castors = _oriented(mm)
+    lay = _layout(mm)
     if steer is None:
         steer = mm.steering_angles(q_seed)
-    dm, g0, a0 = mm.n_mobility, mm.eta_group0, mm.eta_arm0
-    beta = np.array([mm.wheels[k].spec.heading if mm.wheels[k].group < 0 else steer[k][0] for k in ids])
-    X, Y = _rows(beta, lx, ly)
-    WX = weights @ X
-    G = np.vstack([Y, WX])
-    GtG = G.T @ G
-    sigma = np.linalg.solve(GtG, WX.T)                       # (3, δm)
-    xi = eta[:dm]
-    twist = sigma @ xi
-    phidot = eta[g0:a0]
-    betadot = np.zeros(len(ids))
-    for j, wi in steered:
-        k = ids[j]
-        betadot[j] = steer[k][1] * phidot[wi.group]
-    Xt, Yt = X @ twist, Y @ twist
-    gdot_t = np.concatenate([-betadot * Xt, weights @ (betadot * Yt)])
-    twist_dot = -np.linalg.solve(GtG, G.T @ gdot_t)          # Σ̇ ξ
+    dm, g0 = mm.n_mobility, mm.eta_group0
+    eta_l = eta.tolist()
+    xi = eta_l[:dm]
+    # rows X_j (longitudinal) and Y_j (lateral) of every fixed/steered wheel, and β̇_j
+    X, Y, bdot = [], [], []
+    for w in lay.wheels:
+        if w.group >= 0:
+            b, db, _ = steer[w.k]
+            bdot.append(db * eta_l[g0 + w.group])
+        else:
+            b = w.heading
+            bdot.append(0.0)
+        c, s = math.cos(b), math.sin(b)
+        X.append((c, s, w.lx * s - w.ly * c))
+        Y.append((-s, c, w.lx * c + w.ly * s))
+    R = []
+    for item in lay.mobility:
+        r0 = r1 = r2 = 0.0
+        for j, wgt in item:
+            x = X[j]
+            r0 += wgt * x[0]; r1 += wgt * x[1]; r2 += wgt * x[2]
+        R.append((r0, r1, r2))
+    # GᵀG over G = [Y; R]
+    a00 = a01 = a02 = a11 = a12 = a22 = 0.0
+    for r0, r1, r2 in Y + R:
+        a00 += r0 * r0; a01 += r0 * r1; a02 += r0 * r2
+        a11 += r1 * r1; a12 += r1 * r2; a22 += r2 * r2
+    i00, i01, i02, i11, i12, i22 = _inv3_sym(a00, a01, a02, a11, a12, a22)
+    sigma = []                                        # columns of Σ = (GᵀG)⁻¹ Rᵀ
+    t0 = t1 = t2 = 0.0
+    for (r0, r1, r2), x in zip(R, xi):
+        c0 = i00 * r0 + i01 * r1 + i02 * r2
+        c1 = i01 * r0 + i11 * r1 + i12 * r2
+        c2 = i02 * r0 + i12 * r1 + i22 * r2
+        sigma.append((c0, c1, c2))
+        t0 += c0 * x; t1 += c1 * x; t2 += c2 * x
+    Xt = [x0 * t0 + x1 * t1 + x2 * t2 for x0, x1, x2 in X]
+    Yt = [y0 * t0 + y1 * t1 + y2 * t2 for y0, y1, y2 in Y]
+    # Gᵀ (Ġ t): lateral rows give −β̇ X_j·t, mobility rows Σ w β̇_j Y_j·t
+    g0_ = g1_ = g2_ = 0.0
+    for (y0, y1, y2), bd, xt in zip(Y, bdot, Xt):
+        if bd != 0.0:
+            e = -bd * xt
+            g0_ += y0 * e; g1_ += y1 * e; g2_ += y2 * e
+    for (r0, r1, r2), item in zip(R, lay.mobility):
+        e = 0.0
+        for j, wgt in item:
+            e += wgt * bdot[j] * Yt[j]
+        g0_ += r0 * e; g1_ += r1 * e; g2_ += r2 * e
+    td0 = -(i00 * g0_ + i01 * g1_ + i02 * g2_)        # Σ̇ ξ = −(GᵀG)⁻¹ Gᵀ Ġ t
+    td1 = -(i01 * g0_ + i11 * g1_ + i12 * g2_)
+    td2 = -(i02 * g0_ + i12 * g1_ + i22 * g2_)
 
-    nv = mm.nv
-    S = np.zeros((nv, mm.n_eta))
-    sd = np.zeros(nv)
+    vals = [sig[0] for sig in sigma] + [sig[1] for sig in sigma] + [sig[2] for sig in sigma]
+    sd = np.zeros(mm.nv)
     qd = np.zeros(mm.n_seed)
-    S[0:3, :dm] = sigma
-    sd[0:3] = twist_dot
-    S[spin_v, :dm] = (X @ sigma) / radius[:, None]
-    sd[spin_v] = (betadot * Yt + X @ twist_dot) / radius
-    qd[[mm.wheels[k].spin_seed for k in ids]] = Xt / radius
-    for j, wi in steered:
-        b, db, ddb = steer[ids[j]]
-        S[wi.steer_v, g0 + wi.group] = db
-        sd[wi.steer_v] = ddb * phidot[wi.group] ** 2
-    for wi in castors:
-        w = wi.spec
-        psi = q_seed[wi.swivel_seed]
-        c, s = np.cos(psi), np.sin(psi)
-        sx, sy = w.position
-        xc = np.array([c, s, sx * s - sy * c])
-        yc = np.array([-s, c, sx * c + sy * s])
-        row_psi = yc / w.trail - np.array([0.0, 0.0, 1.0])
-        psidot = row_psi @ twist
-        xct = xc @ twist
-        S[wi.swivel_v, :dm] = row_psi @ sigma
-        S[wi.spin_v, :dm] = (xc @ sigma) / w.radius
-        sd[wi.swivel_v] = (-psidot * xct + yc @ twist_dot) / w.trail - twist_dot[2]
-        sd[wi.spin_v] = (psidot * (yc @ twist) + xc @ twist_dot) / w.radius
-        qd[wi.swivel_seed] = psidot
-        qd[wi.spin_seed] = xct / w.radius
-    if mm.n_arm:
-        S[mm.arm_v0:, a0:] = np.eye(mm.n_arm)
-        qd[mm.seed_arm0:] = eta[a0:]
+    sd[0], sd[1], sd[2] = td0, td1, td2
+    for w, (x0, x1, x2), bd, xt, yt in zip(lay.wheels, X, bdot, Xt, Yt):
+        ir = w.inv_r
+        for c0, c1, c2 in sigma:
+            vals.append((x0 * c0 + x1 * c1 + x2 * c2) * ir)
+        sd[w.spin_v] = (bd * yt + x0 * td0 + x1 * td1 + x2 * td2) * ir
+        qd[w.spin_seed] = xt * ir
+    for w in lay.wheels:
+        if w.group >= 0:
+            _, db, ddb = steer[w.k]
+            vals.append(db)
+            pd = eta_l[g0 + w.group]
+            sd[w.steer_v] = ddb * pd * pd
+    for c_ in lay.castors:
+        psi = q_seed[c_.swivel_seed]
+        c, s = math.cos(psi), math.sin(psi)
+        xc = (c, s, c_.sx * s - c_.sy * c)
+        yc = (-s, c, c_.sx * c + c_.sy * s)
+        row = (yc[0] * c_.inv_d, yc[1] * c_.inv_d, yc[2] * c_.inv_d - 1.0)   # ψ̇ = row · t
+        psidot = row[0] * t0 + row[1] * t1 + row[2] * t2
+        xct = xc[0] * t0 + xc[1] * t1 + xc[2] * t2
+        yct = yc[0] * t0 + yc[1] * t1 + yc[2] * t2
+        vals.extend(row[0] * sig[0] + row[1] * sig[1] + row[2] * sig[2] for sig in sigma)
+        vals.extend((xc[0] * sig[0] + xc[1] * sig[1] + xc[2] * sig[2]) * c_.inv_r for sig in sigma)
+        sd[c_.swivel_v] = (-psidot * xct + yc[0] * td0 + yc[1] * td1 + yc[2] * td2) * c_.inv_d - td2
+        sd[c_.spin_v] = (psidot * yct + xc[0] * td0 + xc[1] * td1 + xc[2] * td2) * c_.inv_r
+        qd[c_.swivel_seed] = psidot
+        qd[c_.spin_seed] = xct * c_.inv_r
+    S = lay.s_template.copy()
+    S.flat[lay.s_flat] = vals
     th = q_seed[2]
-    ct, st = np.cos(th), np.sin(th)
-    qd[0] = ct * twist[0] - st * twist[1]
-    qd[1] = st * twist[0] + ct * twist[1]
-    qd[2] = twist[2]
-    qd[3:3 + mm.n_groups] = phidot
+    ct, st = math.cos(th), math.sin(th)
+    qd[0] = ct * t0 - st * t1
+    qd[1] = st * t0 + ct * t1
+    qd[2] = t2
+    if mm.n_groups:
+        qd[3:3 + mm.n_groups] = eta[g0:mm.eta_arm0]
+    if mm.n_arm:
+        qd[mm.seed_arm0:] = eta[mm.eta_arm0:]
     return S, sd, qd
 
 
