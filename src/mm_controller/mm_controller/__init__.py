@@ -1,1 +1,1 @@
-"""mm_controller."""
+"""Controller math (no ROS): per-robot actuator laws now, the centralized augmented-object controller later."""

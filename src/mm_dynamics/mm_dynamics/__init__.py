@@ -1,1 +1,11 @@
-"""mm_dynamics."""
+"""Mobile manipulator dynamics with nonholonomic wheels on Pinocchio (seed 001 §2). No ROS imports.
+
+Typical use::
+
+    from mm_dynamics.config import load_robot_spec
+    from mm_dynamics.model import build_mobile_manipulator
+    from mm_dynamics.dynamics import forward_dynamics, operational_space
+
+    mm = build_mobile_manipulator(load_robot_spec("config/robots/example1_tricycle_arm.yaml"))
+    qdot, eta_dot = forward_dynamics(mm, mm.neutral_seed(), eta, u)
+"""

@@ -1,1 +1,5 @@
-"""mm_object_fem."""
+"""Deformable object as finite elements (seed 001 §3, eq. 22), expressed at the grasp points (§4).
+
+No ROS imports.  The elements, grasp regions, condensation and time integration arrive with the
+deformable-object issue; this package is installed now so the workspace layout is final.
+"""

@@ -630,15 +630,7 @@ class BagWriter:
             data = entry.encode(message if prepare is None else prepare(message))
         except Exception as err:  # mcap_ros2 raises ValueError, TypeError, struct.error ...
             raise ValueError(f"cannot encode message for {topic} ({entry.type}): {err}") from err
-        stamp = operator.index(stamp_ns)
-        if stamp < self._t_min:
-            if stamp < 0:
-                raise ValueError(f"stamp_ns must be non-negative, got {stamp}")
-            self._t_min = stamp
-        if stamp > self._t_max:
-            self._t_max = stamp
-        self._add_message(entry.channel_id, stamp, data, stamp)
-        entry.count += 1
+        self._append(entry, data, stamp_ns)
 
     def write_raw(self, topic: str, data: bytes | bytearray | memoryview, stamp_ns: int) -> None:
         """Append one already-serialized message (CDR wire bytes, unchanged).
@@ -672,6 +664,10 @@ class BagWriter:
             data = bytes(data)
         if len(data) < 4 or data[0] != 0 or data[1] > 1:
             raise ValueError(f"data for {topic} does not start with a plain CDR encapsulation header")
+        self._append(entry, data, stamp_ns)
+
+    def _append(self, entry, data: bytes, stamp_ns: int) -> None:
+        """Write one encoded message with log time = publish time = ``stamp_ns``."""
         stamp = operator.index(stamp_ns)
         if stamp < self._t_min:
             if stamp < 0:
