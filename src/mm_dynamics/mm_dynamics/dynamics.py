@@ -33,45 +33,63 @@ def actuator_names(mm) -> list[str]:
     return names + [f"{n}" for n in mm.arm_joint_names]
 
 
-def _actuator_map(mm):
-    cache = getattr(mm, "_act_cache", None)
-    if cache is None:
-        drive_v = np.array([wi.spin_v for wi in mm.wheels if wi.spec.actuation == "driven"], int)
-        cache = (drive_v, len(drive_v))
-        mm._act_cache = cache
+@dataclass(frozen=True)
+class ActuatorMaps:
+    """Constant linear maps of the actuator vector u (built once per model).
+
+    joint : (nv, n_u)      τ = joint @ u, Pinocchio joint efforts of wheel drives and arm joints.
+    group : (n_eta, n_u)   steering-group torques acting directly on φ̇ entries of η.
+    rate : (n_u, n_seed)   the coordinate rate each effort multiplies: power = u · (rate @ q̇_seed).
+    """
+
+    joint: np.ndarray
+    group: np.ndarray
+    rate: np.ndarray
+
+
+def actuator_maps(mm) -> ActuatorMaps:
+    """The :class:`ActuatorMaps` of ``mm`` (cached on the model)."""
+    cache = getattr(mm, "_actuator_maps", None)
+    if cache is not None:
+        return cache
+    names = actuator_names(mm)
+    n_u = len(names)
+    joint = np.zeros((mm.nv, n_u))
+    group = np.zeros((mm.n_eta, n_u))
+    rate = np.zeros((n_u, mm.n_seed))
+    k = 0
+    for wi in mm.wheels:
+        if wi.spec.actuation == "driven":
+            joint[wi.spin_v, k] = 1.0
+            rate[k, wi.spin_seed] = 1.0
+            k += 1
+    for g in range(mm.n_groups):
+        group[mm.eta_group0 + g, k] = 1.0
+        rate[k, 3 + g] = 1.0
+        k += 1
+    for i in range(mm.n_arm):
+        joint[mm.arm_v0 + i, k] = 1.0
+        rate[k, mm.seed_arm0 + i] = 1.0
+        k += 1
+    cache = ActuatorMaps(joint, group, rate)
+    mm._actuator_maps = cache
     return cache
 
 
 def joint_torques(mm, u: np.ndarray) -> np.ndarray:
     """Pinocchio joint efforts τ (nv,) of the wheel-drive and arm actuators in ``u``."""
-    drive_v, nd = _actuator_map(mm)
-    tau = np.zeros(mm.nv)
-    tau[drive_v] = u[:nd]
-    if mm.n_arm:
-        tau[mm.arm_v0:] = u[nd + mm.n_groups:]
-    return tau
+    return actuator_maps(mm).joint @ u
 
 
 def actuator_power(mm, u: np.ndarray, qdot_seed: np.ndarray) -> float:
     """Power the actuators put in [W]: Σ τ_drive ṡ + Σ τ_φ φ̇ + Σ τ_arm q̇."""
-    _, nd = _actuator_map(mm)
-    spins = getattr(mm, "_drive_seed", None)
-    if spins is None:
-        spins = mm._drive_seed = np.array(
-            [wi.spin_seed for wi in mm.wheels if wi.spec.actuation == "driven"], int)
-    p = float(u[:nd] @ qdot_seed[spins])
-    p += float(u[nd:nd + mm.n_groups] @ qdot_seed[3:3 + mm.n_groups])
-    if mm.n_arm:
-        p += float(u[nd + mm.n_groups:] @ qdot_seed[mm.seed_arm0:])
-    return p
+    return float(u @ (actuator_maps(mm).rate @ qdot_seed))
 
 
 def reduced_input(mm, S: np.ndarray, u: np.ndarray) -> np.ndarray:
     """Generalized active force of the actuators in η-space: Sᵀτ + E τ_φ (B(τ), eq. 20)."""
-    _, nd = _actuator_map(mm)
-    out = S.T @ joint_torques(mm, u)
-    out[mm.eta_group0:mm.eta_arm0] += u[nd:nd + mm.n_groups]
-    return out
+    maps = actuator_maps(mm)
+    return S.T @ (maps.joint @ u) + maps.group @ u
 
 
 def ee_jacobian(mm, q_pin: np.ndarray) -> np.ndarray:
@@ -127,16 +145,13 @@ def forward_dynamics(mm, q_seed: np.ndarray, eta: np.ndarray, u: np.ndarray,
     qp = mm.pin_configuration(q_seed, steer)
     model, data = mm.model, mm.data
     M = pin.crba(model, data, qp)
-    drive_v, nd = _actuator_map(mm)
-    tau = -pin.rnea(model, data, qp, S @ eta, sd)
-    tau[drive_v] += u[:nd]
-    if mm.n_arm:
-        tau[mm.arm_v0:] += u[nd + mm.n_groups:]
+    maps = mm._actuator_maps
+    tau = maps.joint @ u - pin.rnea(model, data, qp, S @ eta, sd)
     if ee_wrench is not None:
         tau += ee_jacobian(mm, qp).T @ ee_wrench
     rhs = S.T @ tau
     if mm.n_groups:
-        rhs[mm.eta_group0:mm.eta_arm0] += u[nd:nd + mm.n_groups]
+        rhs += maps.group @ u
     _, eta_dot, info = dposv(S.T @ (M @ S), rhs)
     if info != 0:
         raise FloatingPointError(f"reduced mass matrix Q not positive definite (LAPACK info {info})")

@@ -26,6 +26,7 @@ Two coordinate sets are kept (see README "Coordinates"):
 from __future__ import annotations
 
 import contextlib
+import math
 import os
 import sys
 from dataclasses import dataclass
@@ -223,8 +224,17 @@ class MobileManipulator:
                 cs_q.append(model.joints[model.getJointId(f"{wi.spec.name}_swivel")].idx_q)
         self._plat_cs = (np.array(cs_seed, int), np.array(cs_q, int))
         self.joint_names_seed = self._seed_names()
-        from .nonholonomic import check_mobility  # late import: nonholonomic needs this class
-        check_mobility(self)
+        # constant index lists for pin_configuration
+        self._q_template = pin.neutral(self.model)
+        self._steer_q = [(k, wi.steer_q) for k, wi in enumerate(self.wheels) if wi.steer_q >= 0]
+        self._cs_pairs = list(zip(self._plat_cs[0].tolist(), self._plat_cs[1].tolist()))
+        self._cs_pairs += list(zip(self._arm_cs[0].tolist(), self._arm_cs[1].tolist()))
+        self._arm_seed, self._arm_q = self._arm_direct
+        from .dynamics import actuator_maps  # late imports: these modules take this class
+        from .nonholonomic import check_mobility
+
+        check_mobility(self)  # also builds the cached layout used by velocity_maps
+        actuator_maps(self)
 
     def _seed_names(self) -> list[str]:
         names = ["x", "y", "theta"] + [f"{g}" for g in self.groups]
@@ -245,25 +255,19 @@ class MobileManipulator:
 
     def pin_configuration(self, q_seed: np.ndarray, steer: list | None = None) -> np.ndarray:
         """Pinocchio configuration q_pin from the seed coordinates ``q_seed``."""
-        qp = np.empty(self.nq)
-        qp[0] = q_seed[0]
-        qp[1] = q_seed[1]
-        qp[2] = np.cos(q_seed[2])
-        qp[3] = np.sin(q_seed[2])
         steer = self.steering_angles(q_seed) if steer is None else steer
-        for wi, (beta, _, _) in zip(self.wheels, steer):
-            if wi.steer_q >= 0:
-                qp[wi.steer_q] = beta
-        s_idx, q_idx = self._plat_cs
-        angles = q_seed[s_idx]
-        qp[q_idx] = np.cos(angles)
-        qp[q_idx + 1] = np.sin(angles)
-        s_idx, q_idx = self._arm_direct
-        qp[q_idx] = q_seed[s_idx]
-        s_idx, q_idx = self._arm_cs
-        if len(s_idx):
-            qp[q_idx] = np.cos(q_seed[s_idx])
-            qp[q_idx + 1] = np.sin(q_seed[s_idx])
+        qs = q_seed.tolist()
+        qp = self._q_template.copy()
+        th = qs[2]
+        qp[0], qp[1], qp[2], qp[3] = qs[0], qs[1], math.cos(th), math.sin(th)
+        for k, iq in self._steer_q:
+            qp[iq] = steer[k][0]
+        for i_seed, iq in self._cs_pairs:
+            a = qs[i_seed]
+            qp[iq] = math.cos(a)
+            qp[iq + 1] = math.sin(a)
+        if self.n_arm:
+            qp[self._arm_q] = q_seed[self._arm_seed]
         return qp
 
     def neutral_seed(self) -> np.ndarray:

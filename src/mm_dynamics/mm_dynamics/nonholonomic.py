@@ -43,6 +43,8 @@ class _Wheel:
     heading: float    # fixed wheels
     group: int        # steered: steering group, else -1
     steer_v: int
+    X0: tuple[float, float, float]  # fixed wheels: constant rows x_wᵀ V_j, y_wᵀ V_j
+    Y0: tuple[float, float, float]
 
 
 @dataclass(frozen=True)
@@ -66,6 +68,8 @@ class _Layout:
     s_rows: np.ndarray       # (nnz,) row indices of the configuration-dependent entries of S
     s_cols: np.ndarray
     s_flat: np.ndarray       # the same entries as flat indices
+    gtg_const: tuple[float, ...]   # (a00, a01, a02, a11, a12, a22) of GᵀG from rows that never change
+    mobility_const: tuple[bool, ...]  # mobility row uses fixed wheels only (constant row)
 
 
 def _layout(mm) -> _Layout:
@@ -78,8 +82,10 @@ def _layout(mm) -> _Layout:
         w = wi.spec
         if w.kind == "castor":
             continue
-        wheels.append(_Wheel(k, w.position[0], w.position[1], 1.0 / w.radius, wi.spin_v, wi.spin_seed,
-                             w.heading, wi.group, wi.steer_v))
+        c, s = math.cos(w.heading), math.sin(w.heading)
+        lx, ly = w.position
+        wheels.append(_Wheel(k, lx, ly, 1.0 / w.radius, wi.spin_v, wi.spin_seed, w.heading, wi.group, wi.steer_v,
+                             (c, s, lx * s - ly * c), (-s, c, lx * c + ly * s)))
     castors = tuple(_Castor(wi.spec.position[0], wi.spec.position[1], 1.0 / wi.spec.trail, 1.0 / wi.spec.radius,
                             wi.swivel_v, wi.spin_v, wi.swivel_seed, wi.spin_seed)
                     for wi in mm.wheels if wi.spec.kind == "castor")
@@ -105,8 +111,15 @@ def _layout(mm) -> _Layout:
     if mm.n_arm:
         template[mm.arm_v0:, mm.eta_arm0:] = np.eye(mm.n_arm)
     rows_a, cols_a = np.array(rows, int), np.array(cols, int)
+    const = tuple(all(wheels[j].group < 0 for j, _ in item) for item in mobility)
+    const_rows = [np.array(w.Y0) for w in wheels if w.group < 0]
+    for item, is_const in zip(mobility, const):
+        if is_const:
+            const_rows.append(sum(wgt * np.array(wheels[j].X0) for j, wgt in item))
+    gtg = sum(np.outer(r, r) for r in const_rows) if const_rows else np.zeros((3, 3))
     cache = _Layout(tuple(wheels), castors, mobility, template, rows_a, cols_a,
-                    np.ravel_multi_index((rows_a, cols_a), template.shape))
+                    np.ravel_multi_index((rows_a, cols_a), template.shape),
+                    tuple(float(gtg[i, j]) for i, j in ((0, 0), (0, 1), (0, 2), (1, 1), (1, 2), (2, 2))), const)
     mm._nh_layout = cache
     return cache
 
@@ -174,7 +187,7 @@ def velocity_maps(mm, q_seed: np.ndarray, eta: np.ndarray, steer: list | None = 
     Written with scalar arithmetic on purpose: the platform part is a handful of
     3-vectors, where numpy's per-call overhead would dominate (see bench/).
     """
-    lay = _layout(mm)
+    lay = mm._nh_layout
     if steer is None:
         steer = mm.steering_angles(q_seed)
     dm, g0 = mm.n_mobility, mm.eta_group0
@@ -182,16 +195,19 @@ def velocity_maps(mm, q_seed: np.ndarray, eta: np.ndarray, steer: list | None = 
     xi = eta_l[:dm]
     # rows X_j (longitudinal) and Y_j (lateral) of every fixed/steered wheel, and β̇_j
     X, Y, bdot = [], [], []
+    cos, sin = math.cos, math.sin
     for w in lay.wheels:
         if w.group >= 0:
             b, db, _ = steer[w.k]
             bdot.append(db * eta_l[g0 + w.group])
+            c, s = cos(b), sin(b)
+            lx, ly = w.lx, w.ly
+            X.append((c, s, lx * s - ly * c))
+            Y.append((-s, c, lx * c + ly * s))
         else:
-            b = w.heading
             bdot.append(0.0)
-        c, s = math.cos(b), math.sin(b)
-        X.append((c, s, w.lx * s - w.ly * c))
-        Y.append((-s, c, w.lx * c + w.ly * s))
+            X.append(w.X0)
+            Y.append(w.Y0)
     R = []
     for item in lay.mobility:
         r0 = r1 = r2 = 0.0
@@ -199,9 +215,11 @@ def velocity_maps(mm, q_seed: np.ndarray, eta: np.ndarray, steer: list | None = 
             x = X[j]
             r0 += wgt * x[0]; r1 += wgt * x[1]; r2 += wgt * x[2]
         R.append((r0, r1, r2))
-    # GᵀG over G = [Y; R]
-    a00 = a01 = a02 = a11 = a12 = a22 = 0.0
-    for r0, r1, r2 in Y + R:
+    # GᵀG over G = [Y; R]: constant rows precomputed, the steering-dependent ones added here
+    a00, a01, a02, a11, a12, a22 = lay.gtg_const
+    dynamic_rows = [Y[j] for j, w in enumerate(lay.wheels) if w.group >= 0]
+    dynamic_rows += [r for r, is_const in zip(R, lay.mobility_const) if not is_const]
+    for r0, r1, r2 in dynamic_rows:
         a00 += r0 * r0; a01 += r0 * r1; a02 += r0 * r2
         a11 += r1 * r1; a12 += r1 * r2; a22 += r2 * r2
     i00, i01, i02, i11, i12, i22 = _inv3_sym(a00, a01, a02, a11, a12, a22)
@@ -221,7 +239,9 @@ def velocity_maps(mm, q_seed: np.ndarray, eta: np.ndarray, steer: list | None = 
         if bd != 0.0:
             e = -bd * xt
             g0_ += y0 * e; g1_ += y1 * e; g2_ += y2 * e
-    for (r0, r1, r2), item in zip(R, lay.mobility):
+    for (r0, r1, r2), item, is_const in zip(R, lay.mobility, lay.mobility_const):
+        if is_const:
+            continue  # fixed wheels only: β̇ = 0
         e = 0.0
         for j, wgt in item:
             e += wgt * bdot[j] * Yt[j]
