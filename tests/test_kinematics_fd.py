@@ -89,3 +89,24 @@ def test_jdot_matches_central_difference(tricycle_arm):
         fd = (J_at(q + eps * qd) - J_at(q - eps * qd)) @ eta / (2 * eps)
         # J̇η as defined here is d/dt(J η) at fixed η = classical ee acceleration at η̇ = 0
         assert np.abs(fd - osd.Jdot_eta).max() <= 1e-6 * max(1.0, np.abs(fd).max())
+
+
+@pytest.mark.parametrize("name", ["example1_tricycle", "ackermann4", "diff_drive_castor"])
+def test_seed_eq1_with_corrected_sign(name):
+    """Seed 001 eq. (1), sign corrected (NOTES.md errata), holds for every fixed/steered wheel:
+    θ̇ (ℓ_y sin φ^w + ℓ_x cos φ^w) = u₁ sin(φ^w + θ) − u₂ cos(φ^w + θ), u = mass-center velocity in world."""
+    mm = build(name)
+    rng = np.random.default_rng(15)
+    for _ in range(10):
+        q, eta = _random_state(mm, rng)
+        _, _, qd = velocity_maps(mm, q, eta)
+        steer = mm.steering_angles(q)
+        u1, u2, thdot = qd[0], qd[1], qd[2]
+        for k, wi in enumerate(mm.wheels):
+            if wi.spec.kind == "castor":
+                continue
+            b = steer[k][0] if wi.group >= 0 else wi.spec.heading
+            lx, ly = wi.spec.position
+            lhs = thdot * (ly * np.sin(b) + lx * np.cos(b))
+            rhs = u1 * np.sin(b + q[2]) - u2 * np.cos(b + q[2])
+            assert abs(lhs - rhs) < 1e-12 * max(1.0, abs(rhs))
