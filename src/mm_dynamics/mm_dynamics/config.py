@@ -67,6 +67,12 @@ class Reader:
         value = self.raw(name, default)
         if value is None and default is None:
             return None  # type: ignore[return-value]
+        if isinstance(value, str):
+            # PyYAML (YAML 1.1) reads exponents without a sign, e.g. 0.5e9, as strings
+            try:
+                value = float(value)
+            except ValueError:
+                raise self.error(name, f"expected a number, got {value!r}") from None
         if isinstance(value, bool) or not isinstance(value, (int, float)):
             raise self.error(name, f"expected a number, got {value!r}")
         value = float(value)

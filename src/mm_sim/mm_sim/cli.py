@@ -1,4 +1,7 @@
-"""The ``mm`` command.  ``mm sim SCENARIO [--duration S] [--record DIR] [--plot DIR]``.
+"""The ``mm`` command.
+
+``mm sim SCENARIO [--duration S] [--record DIR] [--plot DIR]``
+``mm object modes OBJECT.yaml [--free | --clamp REGION] [-n N]``
 
 Bad input is reported as ``mm: error: FILE: KEY: reason`` on one line, exit status 2.
 """
@@ -29,6 +32,23 @@ def _cmd_sim(args: argparse.Namespace) -> int:
     return 0
 
 
+def _cmd_object_modes(args: argparse.Namespace) -> int:
+    from mm_object_fem.model import load_object
+    from mm_object_fem.modes import natural_modes
+
+    if args.n < 1:
+        raise ConfigError("-n", "-n", "must be at least 1")
+    obj = load_object(args.object)
+    modes = natural_modes(obj, args.n, clamp=args.clamp)
+    where = f"clamped at grasp {args.clamp!r}" if args.clamp else "free-free"
+    print(f"{obj.spec.name}: {obj.n_nodes} nodes, {len(obj.cells)} {obj.kind} elements, "
+          f"{obj.ndof} DOF, mass {obj.total_mass():.4g} kg, {where}")
+    print(f"{'mode':>4}  {'frequency [Hz]':>15}  type")
+    for i, (f, kind) in enumerate(zip(modes.frequencies, modes.types), start=1):
+        print(f"{i:>4}  {f:>15.6g}  {kind}")
+    return 0
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(prog="mm", description="Mobile manipulator team simulation tools.")
     sub = parser.add_subparsers(dest="command", required=True)
@@ -38,6 +58,15 @@ def build_parser() -> argparse.ArgumentParser:
     sim.add_argument("--record", type=Path, default=None, help="write a rosbag2 (MCAP) directory here")
     sim.add_argument("--plot", type=Path, default=None, help="write PNG plots into this directory")
     sim.set_defaults(func=_cmd_sim)
+    obj = sub.add_parser("object", help="deformable-object tools")
+    obj_sub = obj.add_subparsers(dest="object_command", required=True)
+    modes = obj_sub.add_parser("modes", help="natural frequencies of an object file")
+    modes.add_argument("object", type=Path, help="object YAML file")
+    group = modes.add_mutually_exclusive_group()
+    group.add_argument("--free", action="store_true", help="free-free (default)")
+    group.add_argument("--clamp", metavar="REGION", default=None, help="clamp the nodes of this grasp region")
+    modes.add_argument("-n", type=int, default=10, help="number of modes (default 10)")
+    modes.set_defaults(func=_cmd_object_modes)
     return parser
 
 

@@ -1,0 +1,806 @@
+"""Co-rotational 3D frame elements (two nodes, 6 DOF per node) for long carried objects.
+
+Logs, pipes, hoses and polymer beams carried by robots see small strains and large rigid motion.
+:class:`CorotationalBeams` fulfils :class:`mm_object_fem.elements.base.ElementGroup` with
+``dofs_per_node = 6``.
+
+Degrees of freedom and frames
+-----------------------------
+Node i owns DOFs ``[6 i, 6 i + 6)``: translations (u_x, u_y, u_z) [m] then a rotation-vector
+increment (θ_x, θ_y, θ_z) [rad] in **world** axes, applied on the left:
+``R_i ← exp(skew(δθ_i)) R_i``.  R_i (N, 3, 3) maps node-body axes to world axes and is the
+identity in the reference configuration, so the node-body frame coincides with world axes there.
+Angular velocities ``omega`` (N, 3) [rad/s] are in world axes (``Ṙ_i = skew(ω_i) R_i``).
+
+Element reference frame E0 = [e1 e2 e3] (world ← local): e1 along the segment, e2 = up × e1
+normalized (horizontal for a horizontal beam: the *width* direction of a rectangular section),
+e3 = e1 × e2 (vertical for a horizontal beam: the *height* direction).  A segment (anti)parallel to
+``up`` uses the world axis least aligned with it in place of ``up``.
+
+Formulation (element-independent co-rotational, Battini & Pacoste 2002)
+----------------------------------------------------------------------
+Current element frame R_r = [r1 r2 r3]:  r1 = (x_b − x_a)/l,  q = ½(R_a E0 ĵ + R_b E0 ĵ) (mean of the
+two nodal section y axes: the mean rotation fixes the twist), r3 = r1 × q/|r1 × q|, r2 = r3 × r1.
+Local deformational displacements (7 per element):
+
+    ū = l − l0,    θ̄_a = log(R_rᵀ R_a E0),    θ̄_b = log(R_rᵀ R_b E0).
+
+Local force f_l = K_l p_l with K_l the 7×7 deformational part of the standard 12×12 linear frame
+stiffness (axial EA/l0, torsion GJ/l0, bending in the local x-y plane with I_z and in the local x-z
+plane with I_y; Euler–Bernoulli by default, Timoshenko with the Przemieniecki shear parameter
+Φ = 12 E I/(κ G A l0²) and Cowper's κ if ``timoshenko=True``).  The global force is
+f_g = Bᵀ B_aᵀ f_l, B_a = diag(1, T_s⁻¹(θ̄_a), T_s⁻¹(θ̄_b)) (T_s⁻¹ = inverse left Jacobian of SO(3))
+and B the exact variation δ[ū, R_rᵀ δw_a − ω_r, R_rᵀ δw_b − ω_r] of the frame.  The returned tangent
+is the *consistent* one, K = Bᵀ K_a B + K_m (material + geometric, exact derivative of f_g with
+respect to the DOF increments; non-symmetric away from the reference, in the spin parametrization);
+``tangent="material"`` returns only B_lᵀ K_l B_l (≈ R K Rᵀ), which is exact at zero internal force.
+At the reference the consistent tangent equals :meth:`CorotationalBeams.stiffness_matrix`.
+
+Damping acts on the co-rotated deformation rate only:
+f_d = β B_lᵀ K_l (B_l v) + α Pᵀ M_e P v, with B_l v the rate of the local deformations and P v the
+nodal velocities minus the element's rigid velocity field (mean velocity of the two nodes plus the
+frame spin ω_r × (x − x_c), nodal spins minus ω_r).  Rigid translation or spin at any constant
+speed therefore gives exactly zero damping force (to round-off).  C = β B_lᵀ K_l B_l + α Pᵀ M_e P.
+
+References
+----------
+* J.-M. Battini, C. Pacoste, "Co-rotational beam elements with warping effects in instability
+  problems", Comput. Methods Appl. Mech. Engrg. 191 (2002) 1755–1789.
+* M. A. Crisfield, "A consistent co-rotational formulation for non-linear, three-dimensional,
+  beam-elements", Comput. Methods Appl. Mech. Engrg. 81 (1990) 131–150.
+* S. P. Timoshenko, J. N. Goodier, *Theory of Elasticity*, 3rd ed., McGraw-Hill 1970, §109
+  (torsion of a rectangular bar: J and τ_max series).
+* G. R. Cowper, "The shear coefficient in Timoshenko's beam theory", J. Appl. Mech. 33 (1966) 335.
+* J. S. Przemieniecki, *Theory of Matrix Structural Analysis*, McGraw-Hill 1968 (12×12 frame K).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+import scipy.sparse as sp
+
+from .base import InternalForces
+
+__all__ = ["RectangularSection", "CircularSection", "TubeSection", "CorotationalBeams"]
+
+
+# ----------------------------------------------------------------------------------------------
+# Sections
+# ----------------------------------------------------------------------------------------------
+
+def _positive(name: str, value: float) -> float:
+    value = float(value)
+    if not np.isfinite(value) or value <= 0.0:
+        raise ValueError(f"section {name}: must be a finite number > 0 (got {value!r})")
+    return value
+
+
+@dataclass(frozen=True)
+class RectangularSection:
+    """Solid rectangle: ``width`` [m] along the element's local y (horizontal for a horizontal beam),
+    ``height`` [m] along local z (vertical).
+
+    Properties (SI): ``area`` A [m²], ``Iy`` = ∫z² dA = w h³/12 [m⁴] (bending in the local x-z plane,
+    i.e. vertical deflection of a horizontal beam), ``Iz`` = ∫y² dA = h w³/12 [m⁴], ``J`` St Venant
+    torsion constant [m⁴], ``c_y`` = w/2, ``c_z`` = h/2 [m] max-stress fiber distances.
+
+    J and the peak torsional shear use the exact St Venant series of Timoshenko & Goodier (1970,
+    §109), with long side b and short side t (b ≥ t), summed over odd n until converged (n ≤ 59):
+
+        J      = (b t³/3) [1 − (192/π⁵)(t/b) Σ tanh(nπb/2t)/n⁵]
+        τ_max  = (T t/J) [1 − (8/π²) Σ 1/(n² cosh(nπb/2t))]     (mid-point of the long sides)
+
+    (square: J = 0.1406 t⁴, τ_max = T/(0.208 t³); Roark's closed fit
+    J ≈ b t³ [1/3 − 0.21 (t/b)(1 − (t/b)⁴/12)] agrees to < 0.5 %).
+    """
+
+    width: float
+    height: float
+
+    def __post_init__(self):
+        object.__setattr__(self, "width", _positive("width", self.width))
+        object.__setattr__(self, "height", _positive("height", self.height))
+
+    @property
+    def area(self) -> float:
+        return self.width * self.height
+
+    @property
+    def Iy(self) -> float:
+        return self.width * self.height ** 3 / 12.0
+
+    @property
+    def Iz(self) -> float:
+        return self.height * self.width ** 3 / 12.0
+
+    @property
+    def c_y(self) -> float:
+        return 0.5 * self.width
+
+    @property
+    def c_z(self) -> float:
+        return 0.5 * self.height
+
+    def _series(self):
+        b, t = max(self.width, self.height), min(self.width, self.height)
+        n = np.arange(1, 60, 2, dtype=float)
+        arg = n * np.pi * b / (2.0 * t)
+        s_j = np.sum(np.tanh(arg) / n ** 5)
+        # 1/cosh underflows harmlessly to 0 for large arguments
+        with np.errstate(over="ignore"):
+            s_t = np.sum(1.0 / (n ** 2 * np.cosh(arg)))
+        J = b * t ** 3 / 3.0 * (1.0 - 192.0 / np.pi ** 5 * (t / b) * s_j)
+        tau_per_T = t / J * (1.0 - 8.0 / np.pi ** 2 * s_t)
+        return J, tau_per_T
+
+    @property
+    def J(self) -> float:
+        return float(self._series()[0])
+
+    @property
+    def torsion_stress_per_torque(self) -> float:
+        """τ_max / T [1/m³]: peak St Venant shear stress per unit torque."""
+        return float(self._series()[1])
+
+    def shear_coefficient(self, poisson: float) -> float:
+        """Cowper (1966) shear coefficient κ = 10(1+ν)/(12+11ν) (same for both planes)."""
+        return 10.0 * (1.0 + poisson) / (12.0 + 11.0 * poisson)
+
+    def max_normal_stress(self, N, My, Mz):
+        """Peak |σ| [Pa] over the four corners (±c_y, ±c_z): |N|/A + |M_y| c_z/I_y + |M_z| c_y/I_z
+        (exact for linear beam theory: one corner always has all three terms of the same sign)."""
+        return (np.abs(N) / self.area + np.abs(My) * self.c_z / self.Iy
+                + np.abs(Mz) * self.c_y / self.Iz)
+
+
+@dataclass(frozen=True)
+class TubeSection:
+    """Circular tube, ``outer`` and ``inner`` radii [m] (0 ≤ inner < outer; inner = 0 is a solid bar).
+
+    A = π(r_o² − r_i²), I_y = I_z = π(r_o⁴ − r_i⁴)/4, J = π(r_o⁴ − r_i⁴)/2 (exact for circular
+    sections), c_y = c_z = r_o, τ_max = T r_o / J.
+    """
+
+    outer: float
+    inner: float = 0.0
+
+    def __post_init__(self):
+        object.__setattr__(self, "outer", _positive("outer radius", self.outer))
+        inner = float(self.inner)
+        if not np.isfinite(inner) or inner < 0.0 or inner >= self.outer:
+            raise ValueError(f"section inner radius: must satisfy 0 <= inner < outer "
+                             f"(got inner={inner!r}, outer={self.outer!r})")
+        object.__setattr__(self, "inner", inner)
+
+    @property
+    def area(self) -> float:
+        return np.pi * (self.outer ** 2 - self.inner ** 2)
+
+    @property
+    def Iy(self) -> float:
+        return np.pi * (self.outer ** 4 - self.inner ** 4) / 4.0
+
+    @property
+    def Iz(self) -> float:
+        return self.Iy
+
+    @property
+    def J(self) -> float:
+        return 2.0 * self.Iy
+
+    @property
+    def c_y(self) -> float:
+        return self.outer
+
+    @property
+    def c_z(self) -> float:
+        return self.outer
+
+    @property
+    def torsion_stress_per_torque(self) -> float:
+        return self.outer / self.J
+
+    def shear_coefficient(self, poisson: float) -> float:
+        """Cowper (1966): κ = 6(1+ν)(1+m²)² / ((7+6ν)(1+m²)² + (20+12ν)m²), m = r_i/r_o."""
+        m2 = (self.inner / self.outer) ** 2
+        return (6.0 * (1.0 + poisson) * (1.0 + m2) ** 2
+                / ((7.0 + 6.0 * poisson) * (1.0 + m2) ** 2 + (20.0 + 12.0 * poisson) * m2))
+
+    def max_normal_stress(self, N, My, Mz):
+        """Peak |σ| [Pa] on the outer perimeter: |N|/A + r_o sqrt(M_y² + M_z²)/I (exact)."""
+        return np.abs(N) / self.area + self.outer * np.hypot(My, Mz) / self.Iy
+
+
+class CircularSection(TubeSection):
+    """Solid circular bar of ``radius`` [m]: a :class:`TubeSection` with inner = 0."""
+
+    def __init__(self, radius: float):
+        super().__init__(outer=radius, inner=0.0)
+
+    def __repr__(self) -> str:
+        return f"CircularSection(radius={self.outer!r})"
+
+    @property
+    def radius(self) -> float:
+        return self.outer
+
+
+# ----------------------------------------------------------------------------------------------
+# SO(3) helpers (batched over the leading axis)
+# ----------------------------------------------------------------------------------------------
+
+def _skew(v: np.ndarray) -> np.ndarray:
+    S = np.zeros(v.shape[:-1] + (3, 3))
+    S[..., 0, 1], S[..., 0, 2] = -v[..., 2], v[..., 1]
+    S[..., 1, 0], S[..., 1, 2] = v[..., 2], -v[..., 0]
+    S[..., 2, 0], S[..., 2, 1] = -v[..., 1], v[..., 0]
+    return S
+
+
+def _log_so3(R: np.ndarray) -> np.ndarray:
+    """Rotation vector θ (…, 3) with exp(skew θ) = R, |θ| ≤ π; accurate near 0 and near π."""
+    v = 0.5 * np.stack([R[..., 2, 1] - R[..., 1, 2], R[..., 0, 2] - R[..., 2, 0],
+                        R[..., 1, 0] - R[..., 0, 1]], axis=-1)
+    c = np.clip(0.5 * (np.trace(R, axis1=-2, axis2=-1) - 1.0), -1.0, 1.0)
+    s = np.linalg.norm(v, axis=-1)
+    t = np.arctan2(s, c)
+    small = t < 1e-4
+    ts = np.where(small, 1.0, t)
+    fac = np.where(small, 1.0 + t * t / 6.0 + 7.0 * t ** 4 / 360.0, ts / np.where(small, 1.0, s))
+    theta = v * fac[..., None]
+    big = c < -0.5  # |θ| > 2π/3: axis from the symmetric part (the skew part vanishes at π)
+    if np.any(big):
+        Rb, cb, vb, tb = R[big], c[big], v[big], t[big]
+        nn = (0.5 * (Rb + np.swapaxes(Rb, -1, -2)) - cb[:, None, None] * np.eye(3)) \
+            / (1.0 - cb)[:, None, None]
+        k = np.argmax(np.einsum("eii->ei", nn), axis=-1)
+        n = nn[np.arange(len(k)), :, k]
+        n /= np.linalg.norm(n, axis=-1, keepdims=True)
+        sign = np.where(np.einsum("ei,ei->e", n, vb) < 0.0, -1.0, 1.0)
+        theta[big] = n * (sign * tb)[:, None]
+    return theta
+
+
+def _jinv_coeffs(t: np.ndarray):
+    """c(t) = 1/t² − cot(t/2)/(2t) and c'(t)/t for the inverse left Jacobian (series for small t)."""
+    small = t < 2e-2
+    ts = np.where(small, 1.0, t)
+    h = 0.5 * ts
+    cot = np.cos(h) / np.sin(h)
+    c_exact = 1.0 / ts ** 2 - cot / (2.0 * ts)
+    dc_exact = (-2.0 / ts ** 3 + cot / (2.0 * ts ** 2) + 1.0 / (4.0 * ts * np.sin(h) ** 2)) / ts
+    t2 = t * t
+    c_ser = 1.0 / 12.0 + t2 / 720.0 + t2 * t2 / 30240.0 + t2 ** 3 / 1209600.0
+    dc_ser = 1.0 / 360.0 + t2 / 7560.0 + t2 * t2 / 201600.0
+    return np.where(small, c_ser, c_exact), np.where(small, dc_ser, dc_exact)
+
+
+def _jl_inv(theta: np.ndarray, c: np.ndarray) -> np.ndarray:
+    """Inverse left Jacobian T_s⁻¹(θ) = I − ½ S(θ) + c S(θ)²: δθ = T_s⁻¹ δw for δR = S(δw) R."""
+    S = _skew(theta)
+    return np.eye(3) - 0.5 * S + c[:, None, None] * (S @ S)
+
+
+def _dh_dtheta(theta: np.ndarray, m: np.ndarray, c: np.ndarray, dc_over_t: np.ndarray):
+    """∂(T_s⁻ᵀ(θ) m)/∂θ at fixed m (Battini & Pacoste 2002, K_h)."""
+    tm = np.einsum("ei,ei->e", theta, m)
+    ttm = theta * tm[:, None] - np.einsum("ei,ei->e", theta, theta)[:, None] * m  # θ×(θ×m)
+    H = -0.5 * _skew(m)
+    H = H + c[:, None, None] * (tm[:, None, None] * np.eye(3) + theta[:, :, None] * m[:, None, :]
+                                - 2.0 * m[:, :, None] * theta[:, None, :])
+    H = H + dc_over_t[:, None, None] * ttm[:, :, None] * theta[:, None, :]
+    return H
+
+
+def _cross(a, b):
+    """Row-wise cross product of (E, 3) arrays."""
+    return np.stack([a[:, 1] * b[:, 2] - a[:, 2] * b[:, 1],
+                     a[:, 2] * b[:, 0] - a[:, 0] * b[:, 2],
+                     a[:, 0] * b[:, 1] - a[:, 1] * b[:, 0]], axis=1)
+
+
+def _cross_cols(a, A):
+    """a × (each column of A): skew(a) @ A for a (E, 3), A (E, 3, k)."""
+    a0, a1, a2 = a[:, 0, None], a[:, 1, None], a[:, 2, None]
+    A0, A1, A2 = A[:, 0], A[:, 1], A[:, 2]
+    return np.stack([a1 * A2 - a2 * A1, a2 * A0 - a0 * A2, a0 * A1 - a1 * A0], axis=1)
+
+
+# ----------------------------------------------------------------------------------------------
+# Element group
+# ----------------------------------------------------------------------------------------------
+
+class CorotationalBeams:
+    """Co-rotational two-node 3D frame elements (6 DOF per node), small strain, any rigid motion.
+
+    Parameters
+    ----------
+    nodes0 : (N, 3) array_like
+        Reference node positions [m], world axes.
+    segments : (E, 2) array_like of int
+        Node indices (a, b) of each element; the element's local x runs from a to b.
+    section : RectangularSection | CircularSection | TubeSection
+        Uniform cross-section; for a rectangle ``width`` lies along local y = up × x (horizontal) and
+        ``height`` along local z.
+    young : float
+        Young's modulus E [Pa], > 0.
+    poisson : float
+        Poisson ratio ν, −1 < ν < 0.5; G = E/(2(1+ν)).
+    density : float
+        Mass density ρ [kg/m³], > 0.
+    up : (3,) array_like, default (0, 0, 1)
+        World vector that fixes the local y axis (y = up × x normalized).  Segments parallel to it
+        use the world axis least aligned with them instead.
+    timoshenko : bool, default False
+        False: Euler–Bernoulli bending (no shear deformation).  True: Timoshenko shear correction
+        (Przemieniecki's shear-flexible 12×12 stiffness with Cowper's κ).
+    tangent : {"consistent", "material"}, default "consistent"
+        Tangent returned by :meth:`internal_forces` (see module docstring).
+
+    Attributes
+    ----------
+    dofs_per_node = 6, n_nodes, n_elements, lengths0 (E,) [m], frames0 (E, 3, 3) world ← local,
+    area [m²], Iy, Iz, J [m⁴], shear_modulus [Pa].
+    """
+
+    dofs_per_node = 6
+
+    def __init__(self, nodes0, segments, section, young: float, poisson: float, density: float,
+                 up=(0.0, 0.0, 1.0), *, timoshenko: bool = False, tangent: str = "consistent"):
+        X = np.asarray(nodes0, dtype=float)
+        if X.ndim != 2 or X.shape[1] != 3 or X.shape[0] < 2:
+            raise ValueError(f"nodes0: expected shape (N >= 2, 3), got {X.shape}")
+        if not np.all(np.isfinite(X)):
+            raise ValueError("nodes0: non-finite coordinates")
+        seg_in = np.asarray(segments)
+        if seg_in.ndim != 2 or seg_in.shape[1] != 2 or seg_in.shape[0] < 1:
+            raise ValueError(f"segments: expected shape (E >= 1, 2), got {seg_in.shape}")
+        if not np.issubdtype(seg_in.dtype, np.integer):
+            if not np.all(np.equal(np.mod(seg_in, 1), 0)):
+                raise ValueError("segments: node indices must be integers")
+        seg = seg_in.astype(np.int64)
+        n = X.shape[0]
+        for e, (a, b) in enumerate(seg):
+            if not (0 <= a < n and 0 <= b < n):
+                raise ValueError(f"segment {e}: node index out of range 0..{n - 1} ({a}, {b})")
+        for name, val in (("young", young), ("density", density)):
+            if not np.isfinite(val) or val <= 0.0:
+                raise ValueError(f"{name}: must be > 0 (got {val!r})")
+        if not np.isfinite(poisson) or not (-1.0 < poisson < 0.5):
+            raise ValueError(f"poisson: must satisfy -1 < nu < 0.5 (got {poisson!r})")
+        for attr in ("area", "Iy", "Iz", "J", "c_y", "c_z", "max_normal_stress"):
+            if not hasattr(section, attr):
+                raise ValueError(f"section: {type(section).__name__} lacks '{attr}'")
+        if tangent not in ("consistent", "material"):
+            raise ValueError(f"tangent: must be 'consistent' or 'material' (got {tangent!r})")
+        up = np.asarray(up, dtype=float).reshape(-1)
+        if up.shape != (3,) or not np.all(np.isfinite(up)) or np.linalg.norm(up) == 0.0:
+            raise ValueError(f"up: must be a finite non-zero 3-vector (got {up!r})")
+        up = up / np.linalg.norm(up)
+
+        d = X[seg[:, 1]] - X[seg[:, 0]]
+        L0 = np.linalg.norm(d, axis=1)
+        scale = max(float(np.ptp(X, axis=0).max()), 1.0)
+        for e in np.flatnonzero(L0 <= 1e-12 * scale):
+            raise ValueError(f"segment {e}: zero length (nodes {seg[e, 0]} and {seg[e, 1]})")
+        used = np.zeros(n, dtype=bool)
+        used[seg.ravel()] = True
+        for i in np.flatnonzero(~used):
+            raise ValueError(f"node {i}: not connected to any segment (singular mass and stiffness)")
+
+        e1 = d / L0[:, None]
+        ref = np.broadcast_to(up, e1.shape).copy()
+        y = _cross(ref, e1)
+        ny = np.linalg.norm(y, axis=1)
+        par = ny < 1e-6
+        if np.any(par):  # segment parallel to `up`: world axis least aligned with the segment
+            k = np.argmin(np.abs(e1[par]), axis=1)
+            ref[par] = np.eye(3)[k]
+            y[par] = _cross(ref[par], e1[par])
+            ny[par] = np.linalg.norm(y[par], axis=1)
+        e2 = y / ny[:, None]
+        e3 = _cross(e1, e2)
+        self.frames0 = np.stack([e1, e2, e3], axis=2)  # (E,3,3) columns = local axes, world ← local
+
+        self.nodes0 = X
+        self.segments = seg
+        self.section = section
+        self.young, self.poisson, self.density = float(young), float(poisson), float(density)
+        self.shear_modulus = self.young / (2.0 * (1.0 + self.poisson))
+        self.timoshenko = bool(timoshenko)
+        self.tangent = tangent
+        self.n_nodes = n
+        self.n_elements = seg.shape[0]
+        self.lengths0 = L0
+        self.area, self.Iy, self.Iz, self.J = (float(section.area), float(section.Iy),
+                                               float(section.Iz), float(section.J))
+        for name, val in (("area", self.area), ("Iy", self.Iy), ("Iz", self.Iz), ("J", self.J)):
+            if not np.isfinite(val) or val <= 0.0:
+                raise ValueError(f"section {name}: must be > 0 (got {val!r})")
+        self._tau_per_T = float(section.torsion_stress_per_torque)
+
+        self._Kloc12 = self._local_stiffness12()                     # (E,12,12) local axes
+        idx7 = np.array([6, 3, 4, 5, 9, 10, 11])
+        self._K7 = np.ascontiguousarray(self._Kloc12[:, idx7][:, :, idx7])  # (E,7,7)
+
+        # DOF map and cached CSR pattern of the 12×12 element blocks
+        nd = 6 * n
+        base = np.stack([6 * seg[:, 0], 6 * seg[:, 1]], axis=1)
+        self._dofs = (base[:, :, None] + np.arange(6)).reshape(-1, 12)  # (E,12)
+        rows = np.repeat(self._dofs, 12, axis=1).ravel()
+        cols = np.tile(self._dofs, (1, 12)).ravel()
+        key = rows * nd + cols
+        uniq, inv = np.unique(key, return_inverse=True)
+        self._scatter = inv.ravel()
+        self._nnz = uniq.size
+        r_u, c_u = uniq // nd, uniq % nd
+        self._indices = c_u.astype(np.int32)
+        self._indptr = np.searchsorted(r_u, np.arange(nd + 1)).astype(np.int32)
+        self._ndof = nd
+
+        # mass: translational linear-interpolation consistent mass and nodal rotary inertia
+        rho = self.density
+        self._m_e = rho * self.area * L0                              # (E,) element mass [kg]
+        Ip = self.Iy + self.Iz
+        self._rot_diag_e = 0.5 * rho * L0[:, None] * np.array([Ip, self.Iy, self.Iz])  # (E,3)
+        Re_loc = np.einsum("eij,ej,ekj->eik", self.frames0, self._rot_diag_e, self.frames0)
+        Jb = np.zeros((n, 3, 3))
+        np.add.at(Jb, seg[:, 0], Re_loc)
+        np.add.at(Jb, seg[:, 1], Re_loc)
+        self._J_body = Jb
+        self._y0 = self.frames0[:, :, 1].copy()                     # (E,3) reference local y
+
+    # ------------------------------------------------------------------------------------------
+    # Linear pieces
+    # ------------------------------------------------------------------------------------------
+
+    def _local_stiffness12(self) -> np.ndarray:
+        """Standard 12×12 frame stiffness in local axes, DOF order (u, v, w, θx, θy, θz) × 2 nodes."""
+        E_, G = self.young, self.shear_modulus
+        A, Iy, Iz, J = self.area, self.Iy, self.Iz, self.J
+        L = self.lengths0
+        if self.timoshenko:
+            kappa = float(self.section.shear_coefficient(self.poisson))
+            phi_y = 12.0 * E_ * Iz / (kappa * G * A * L ** 2)   # bending in x-y (v, θz)
+            phi_z = 12.0 * E_ * Iy / (kappa * G * A * L ** 2)   # bending in x-z (w, θy)
+        else:
+            phi_y = phi_z = np.zeros_like(L)
+        K = np.zeros((L.size, 12, 12))
+        ka, kt = E_ * A / L, G * J / L
+        K[:, 0, 0] = K[:, 6, 6] = ka
+        K[:, 0, 6] = -ka
+        K[:, 3, 3] = K[:, 9, 9] = kt
+        K[:, 3, 9] = -kt
+        a = E_ * Iz / (L ** 3 * (1.0 + phi_y))
+        K[:, 1, 1] = K[:, 7, 7] = 12 * a
+        K[:, 1, 7] = -12 * a
+        K[:, 1, 5] = K[:, 1, 11] = 6 * L * a
+        K[:, 5, 7] = K[:, 7, 11] = -6 * L * a
+        K[:, 5, 5] = K[:, 11, 11] = (4 + phi_y) * L ** 2 * a
+        K[:, 5, 11] = (2 - phi_y) * L ** 2 * a
+        b = E_ * Iy / (L ** 3 * (1.0 + phi_z))
+        K[:, 2, 2] = K[:, 8, 8] = 12 * b
+        K[:, 2, 8] = -12 * b
+        K[:, 2, 4] = K[:, 2, 10] = -6 * L * b
+        K[:, 4, 8] = K[:, 8, 10] = 6 * L * b
+        K[:, 4, 4] = K[:, 10, 10] = (4 + phi_z) * L ** 2 * b
+        K[:, 4, 10] = (2 - phi_z) * L ** 2 * b
+        iu = np.triu_indices(12, 1)
+        K[:, iu[1], iu[0]] = K[:, iu[0], iu[1]]
+        return K
+
+    def _assemble(self, blocks: np.ndarray) -> sp.csr_matrix:
+        data = np.bincount(self._scatter, weights=blocks.ravel(), minlength=self._nnz)
+        return sp.csr_matrix((data, self._indices.copy(), self._indptr.copy()),
+                             shape=(self._ndof, self._ndof))
+
+    def _assemble_vec(self, fe: np.ndarray) -> np.ndarray:
+        return np.bincount(self._dofs.ravel(), weights=fe.ravel(), minlength=self._ndof)
+
+    def stiffness_matrix(self) -> sp.csr_matrix:
+        """Linear stiffness K0 (6N, 6N) [N/m, N, N m/rad] in the reference configuration, world axes
+        (Tᵀ-rotated 12×12 local frame stiffness; equals the consistent CR tangent at the reference)."""
+        T = np.zeros((self.n_elements, 12, 12))
+        for k in range(4):
+            T[:, 3 * k:3 * k + 3, 3 * k:3 * k + 3] = self.frames0
+        return self._assemble(T @ self._Kloc12 @ np.swapaxes(T, 1, 2))
+
+    def rotary_inertia_body(self) -> np.ndarray:
+        """(N, 3, 3) nodal rotary inertia [kg m²] in the node-body frame: Σ over the node's elements of
+        E0 diag(ρ l0/2 · (I_y + I_z, I_y, I_z)) E0ᵀ (diagonal for a straight world-aligned beam).
+        In the current configuration the world inertia is R_i J_i R_iᵀ."""
+        return self._J_body.copy()
+
+    def _element_mass_blocks(self, lumped: bool, triads: np.ndarray | None = None) -> np.ndarray:
+        """(E,12,12) element mass: translational part + per-element share of the rotary inertia
+        (``triads`` (E,2,3,3) world ← section frame at each node; reference if None)."""
+        Ee = self.n_elements
+        Me = np.zeros((Ee, 12, 12))
+        I3 = np.eye(3)
+        m = self._m_e
+        if lumped:
+            tr = [[0.5, 0.0], [0.0, 0.5]]
+        else:
+            tr = [[1.0 / 3.0, 1.0 / 6.0], [1.0 / 6.0, 1.0 / 3.0]]
+        for i in range(2):
+            for j in range(2):
+                Me[:, 6 * i:6 * i + 3, 6 * j:6 * j + 3] = (m * tr[i][j])[:, None, None] * I3
+        for i in range(2):
+            Tn = self.frames0 if triads is None else triads[:, i]
+            Me[:, 6 * i + 3:6 * i + 6, 6 * i + 3:6 * i + 6] = np.einsum(
+                "eij,ej,ekj->eik", Tn, self._rot_diag_e, Tn)
+        return Me
+
+    def mass_matrix(self, lumped: bool = False) -> sp.csr_matrix:
+        """Mass matrix (6N, 6N) in the reference configuration [kg, kg m²].
+
+        Translations: linear-interpolation consistent mass ρ A l0/6 [[2, 1], [1, 2]] ⊗ I3 per element
+        (``lumped=False``) or ρ A l0/2 at each end (``lumped=True``).  Both are exactly invariant
+        under rigid rotation (⊗ I3) and sum to ρ A L; the Hermite translation–rotation coupling terms
+        of the cubic consistent mass are deliberately left out for that reason.
+        Rotations: the nodal rotary inertia of :meth:`rotary_inertia_body` (node-body frame =
+        world at the reference), identical for both options.
+        """
+        return self._assemble(self._element_mass_blocks(lumped))
+
+    def element_volumes(self) -> np.ndarray:
+        """(E,) reference element volumes A l0 [m³]."""
+        return self.area * self.lengths0
+
+    # ------------------------------------------------------------------------------------------
+    # Co-rotational kinematics
+    # ------------------------------------------------------------------------------------------
+
+    def _check_state(self, x, R, v=None, omega=None):
+        n = self.n_nodes
+        x = np.asarray(x, dtype=float)
+        if x.shape != (n, 3):
+            raise ValueError(f"x: expected shape ({n}, 3), got {x.shape}")
+        if R is None:
+            R = np.broadcast_to(np.eye(3), (n, 3, 3))
+        else:
+            R = np.asarray(R, dtype=float)
+            if R.shape != (n, 3, 3):
+                raise ValueError(f"R: expected shape ({n}, 3, 3), got {R.shape}")
+        out = [x, R]
+        if v is not None or omega is not None:
+            v = np.zeros((n, 3)) if v is None else np.asarray(v, dtype=float)
+            omega = np.zeros((n, 3)) if omega is None else np.asarray(omega, dtype=float)
+            if v.shape != (n, 3):
+                raise ValueError(f"v: expected shape ({n}, 3), got {v.shape}")
+            if omega.shape != (n, 3):
+                raise ValueError(f"omega: expected shape ({n}, 3), got {omega.shape}")
+            out += [v, omega]
+        return out
+
+    def _kinematics(self, x, R):
+        """Element frames, local deformations and the B matrix at state (x, R)."""
+        sa, sb = self.segments[:, 0], self.segments[:, 1]
+        xa, xb = x[sa], x[sb]
+        Ra, Rb = R[sa], R[sb]
+        d = xb - xa
+        l = np.linalg.norm(d, axis=1)
+        if np.any(l <= 0.0):
+            e = int(np.flatnonzero(l <= 0.0)[0])
+            raise ValueError(f"segment {e}: zero current length")
+        r1 = d / l[:, None]
+        qa = np.einsum("eij,ej->ei", Ra, self._y0)
+        qb = np.einsum("eij,ej->ei", Rb, self._y0)
+        q = 0.5 * (qa + qb)
+        r3 = _cross(r1, q)
+        r3 /= np.linalg.norm(r3, axis=1)[:, None]
+        r2 = _cross(r3, r1)
+        Rr = np.stack([r1, r2, r3], axis=2)
+        RrT = np.swapaxes(Rr, 1, 2)
+        Ta = Ra @ self.frames0   # nodal section triads, world ← section
+        Tb = Rb @ self.frames0
+        tha = _log_so3(RrT @ Ta)
+        thb = _log_so3(RrT @ Tb)
+        q1 = np.einsum("ei,ei->e", r1, q)
+        q2 = np.einsum("ei,ei->e", r2, q)
+
+        Ee = self.n_elements
+        # local components of the frame spin ω_r as rows acting on the world DOF increments
+        il = 1.0 / l
+        Om = np.zeros((Ee, 3, 12))
+        Om[:, 1, 0:3] = r3 * il[:, None]
+        Om[:, 1, 6:9] = -r3 * il[:, None]
+        Om[:, 2, 0:3] = -r2 * il[:, None]
+        Om[:, 2, 6:9] = r2 * il[:, None]
+        Om[:, 0, :] = (q1 / q2)[:, None] * Om[:, 1, :]
+        Om[:, 0, 3:6] += _cross(qa, r3) / (2.0 * q2[:, None])
+        Om[:, 0, 9:12] += _cross(qb, r3) / (2.0 * q2[:, None])
+
+        B = np.zeros((Ee, 7, 12))
+        B[:, 0, 0:3] = -r1
+        B[:, 0, 6:9] = r1
+        B[:, 1:4, 3:6] = RrT
+        B[:, 4:7, 9:12] = RrT
+        B[:, 1:4, :] -= Om
+        B[:, 4:7, :] -= Om
+
+        ta = np.linalg.norm(tha, axis=1)
+        tb = np.linalg.norm(thb, axis=1)
+        ca, dca = _jinv_coeffs(ta)
+        cb, dcb = _jinv_coeffs(tb)
+        Jia = _jl_inv(tha, ca)
+        Jib = _jl_inv(thb, cb)
+        p = np.concatenate([(l - self.lengths0)[:, None], tha, thb], axis=1)  # (E,7)
+        Bl = B.copy()
+        Bl[:, 1:4, :] = Jia @ B[:, 1:4, :]
+        Bl[:, 4:7, :] = Jib @ B[:, 4:7, :]
+        return dict(xa=xa, xb=xb, l=l, r1=r1, r2=r2, r3=r3, Rr=Rr, qa=qa, qb=qb, q=q, q1=q1,
+                    q2=q2, Om=Om, B=B, Bl=Bl, p=p, tha=tha, thb=thb, Jia=Jia, Jib=Jib,
+                    ca=ca, cb=cb, dca=dca, dcb=dcb, Ta=Ta, Tb=Tb)
+
+    def local_deformations(self, x, R=None) -> np.ndarray:
+        """(E, 7) local deformational displacements [ū [m], θ̄_a (3) [rad], θ̄_b (3) [rad]] in each
+        element's co-rotated frame (x along the chord)."""
+        x, R = self._check_state(x, R)
+        return self._kinematics(x, R)["p"]
+
+    def section_forces(self, x, R=None) -> np.ndarray:
+        """(E, 2, 4) section resultants at the two element ends, co-rotated local axes:
+        [N (tension > 0) [N], T (torsion) [N m], M_y [N m], M_z [N m]] (small-strain, K_l p_l)."""
+        x, R = self._check_state(x, R)
+        f = np.einsum("eij,ej->ei", self._K7, self._kinematics(x, R)["p"])
+        out = np.empty((self.n_elements, 2, 4))
+        out[:, 0, 0] = out[:, 1, 0] = f[:, 0]
+        out[:, 0, 1:] = -f[:, 1:4]   # the section at end a carries minus the moment applied to node a
+        out[:, 1, 1:] = f[:, 4:7]
+        return out
+
+    # ------------------------------------------------------------------------------------------
+    # Forces
+    # ------------------------------------------------------------------------------------------
+
+    def internal_forces(self, x: np.ndarray, v: np.ndarray, R: np.ndarray | None = None,
+                        omega: np.ndarray | None = None, alpha: float = 0.0,
+                        beta: float = 0.0, tangent: bool = True) -> InternalForces:
+        """Co-rotational elastic and deformation-rate damping forces.
+
+        Parameters
+        ----------
+        x : (N, 3)  node positions [m], world.
+        v : (N, 3)  node velocities [m/s], world.
+        R : (N, 3, 3) nodal orientations (world ← node), identity if None.
+        omega : (N, 3) nodal angular velocities [rad/s], world; zero if None.
+        alpha, beta : Rayleigh coefficients [1/s], [s] applied to the co-rotated deformation rate.
+        tangent : when False, K and C are not assembled (returned as None): residual-only calls.
+
+        Returns
+        -------
+        InternalForces with f_elastic, f_damping (6N,) [N, N m] (per node: force then moment, world),
+        K (6N, 6N) the tangent of f_elastic w.r.t. (δu, δθ) increments (consistent by default, see
+        ``tangent``), C (6N, 6N) = ∂f_damping/∂(v, ω) at fixed positions/orientations.
+        """
+        x, R, v, omega = self._check_state(x, R, v, omega)
+        k = self._kinematics(x, R)
+        Ee = self.n_elements
+        K7, B, Bl, p = self._K7, k["B"], k["Bl"], k["p"]
+        fl = np.einsum("eij,ej->ei", K7, p)                              # [N, m_a, m_b] local
+        fe = np.einsum("eki,ek->ei", Bl, fl)                             # (E,12) world
+        f_el = self._assemble_vec(fe)
+
+        BlT = np.swapaxes(Bl, 1, 2)
+        Kmat = BlT @ K7 @ Bl
+        K = None
+        if tangent:
+            Ke = Kmat + self._geometric_tangent(k, fl) if self.tangent == "consistent" else Kmat
+            K = self._assemble(Ke)
+
+        sa, sb = self.segments[:, 0], self.segments[:, 1]
+        vg = np.concatenate([v[sa], omega[sa], v[sb], omega[sb]], axis=1)  # (E,12)
+        Ce = np.zeros((Ee, 12, 12))
+        if beta != 0.0:
+            Ce += beta * Kmat
+        if alpha != 0.0:
+            P = np.broadcast_to(np.eye(12), (Ee, 12, 12)) - self._rigid_projector(k)
+            Me = self._element_mass_blocks(False, np.stack([k["Ta"], k["Tb"]], axis=1))
+            Ce += alpha * (np.swapaxes(P, 1, 2) @ Me @ P)
+        fd = np.einsum("eij,ej->ei", Ce, vg)
+        return InternalForces(f_elastic=f_el, f_damping=self._assemble_vec(fd), K=K,
+                              C=self._assemble(Ce) if tangent else None)
+
+    def strain_energy(self, x: np.ndarray, R: np.ndarray | None = None) -> float:
+        """Elastic strain energy ½ Σ p_eᵀ K_e p_e of the co-rotated local deformations [J]."""
+        x, R = self._check_state(x, R)
+        p = self._kinematics(x, R)["p"]
+        return float(0.5 * np.einsum("ei,eij,ej->", p, self._K7, p))
+
+    def _frame_spin_world(self, k) -> np.ndarray:
+        """(E,3,12) world frame spin w_r = R_r ω_r as a linear map of the world DOF increments."""
+        return np.einsum("eik,ekj->eij", k["Rr"], k["Om"])
+
+    def _rigid_projector(self, k) -> np.ndarray:
+        """(E,12,12) Π: element DOF velocities → the element's rigid velocity field
+        (mean node velocity + w_r × (x − x_c) at the nodes, w_r at the rotational DOFs)."""
+        Aw = self._frame_spin_world(k)
+        xc = 0.5 * (k["xa"] + k["xb"])
+        Pi = np.zeros((self.n_elements, 12, 12))
+        I3 = np.eye(3)
+        for i, xi in ((0, k["xa"]), (1, k["xb"])):
+            r = 6 * i
+            Pi[:, r:r + 3, 0:3] += 0.5 * I3
+            Pi[:, r:r + 3, 6:9] += 0.5 * I3
+            Pi[:, r:r + 3, :] -= _skew(xi - xc) @ Aw
+            Pi[:, r + 3:r + 6, :] = Aw
+        return Pi
+
+    def _geometric_tangent(self, k, fl) -> np.ndarray:
+        """Bᵀ K_h B + K_m: derivative of f_g = Bᵀ B_aᵀ f_l through B_a (T_s⁻ᵀ) and B at fixed f_l."""
+        Ee = self.n_elements
+        B, l = k["B"], k["l"]
+        r1, r2, r3, Rr = k["r1"], k["r2"], k["r3"], k["Rr"]
+        qa, qb, q, q1, q2 = k["qa"], k["qb"], k["q"], k["q1"], k["q2"]
+        N = fl[:, 0]
+        ma = np.einsum("eji,ej->ei", k["Jia"], fl[:, 1:4])    # T_s⁻ᵀ m: conjugate to local spins
+        mb = np.einsum("eji,ej->ei", k["Jib"], fl[:, 4:7])
+
+        # K_h (through T_s⁻ᵀ(θ̄)) pulled back with B
+        Kh = np.zeros((Ee, 7, 7))
+        Kh[:, 1:4, 1:4] = _dh_dtheta(k["tha"], fl[:, 1:4], k["ca"], k["dca"]) @ k["Jia"]
+        Kh[:, 4:7, 4:7] = _dh_dtheta(k["thb"], fl[:, 4:7], k["cb"], k["dcb"]) @ k["Jib"]
+        Kg = np.swapaxes(B, 1, 2) @ Kh @ B
+
+        # K_m: variation of B at fixed (N, m_a, m_b).  f_u2 = N r1 + [r1 × M_w + (M1 q1/q2) r3]/l,
+        # f_u1 = −f_u2, f_wi = R_r m_i − (M1/(2 q2)) q_i × r3, M_w = R_r (m_a + m_b), M1 = r1·M_w.
+        I3 = np.eye(3)
+        L_l = np.zeros((Ee, 12))                                        # δl
+        L_l[:, 0:3], L_l[:, 6:9] = -r1, r1
+        Pp = (I3 - r1[:, :, None] * r1[:, None, :]) / l[:, None, None]
+        A_r1 = np.zeros((Ee, 3, 12))                                    # δr1
+        A_r1[:, :, 0:3], A_r1[:, :, 6:9] = -Pp, Pp
+        Aw = self._frame_spin_world(k)
+        A_qw = _cross_cols(q, Aw)                                       # R_r δq̄ (world comps)
+        A_qw[:, :, 3:6] -= 0.5 * _skew(qa)
+        A_qw[:, :, 9:12] -= 0.5 * _skew(qb)
+        A_q1 = np.einsum("ei,eij->ej", r1, A_qw)
+        A_q2 = np.einsum("ei,eij->ej", r2, A_qw)
+
+        M = ma + mb
+        Mw = np.einsum("eij,ej->ei", Rr, M)
+        M1 = M[:, 0]
+        il = (1.0 / l)[:, None, None]
+        g = _cross(r1, Mw) + ((M1 * q1 / q2)[:, None]) * r3
+        r3Aw = _cross_cols(r3, Aw)
+        dfu2 = (N[:, None, None] * A_r1
+                - (_cross_cols(Mw, A_r1) + _cross_cols(r1, _cross_cols(Mw, Aw))) * il
+                - g[:, :, None] * L_l[:, None, :] * il ** 2
+                + (M1 / l)[:, None, None] * r3[:, :, None]
+                * (A_q1 / q2[:, None] - (q1 / q2 ** 2)[:, None] * A_q2)[:, None, :]
+                - (M1 * q1 / (q2 * l))[:, None, None] * r3Aw)
+        Km = np.empty((Ee, 12, 12))
+        Km[:, 0:3, :] = -dfu2
+        Km[:, 6:9, :] = dfu2
+        half = (M1 / (2.0 * q2))[:, None, None]
+        for r, qi, mi, cols in ((3, qa, ma, slice(3, 6)), (9, qb, mb, slice(9, 12))):
+            qxr3 = _cross(qi, r3)
+            blk = (-_cross_cols(np.einsum("eij,ej->ei", Rr, mi), Aw)
+                   + (M1 / (2.0 * q2 ** 2))[:, None, None] * qxr3[:, :, None] * A_q2[:, None, :]
+                   + half * _cross_cols(qi, r3Aw))
+            blk[:, :, cols] -= half * (_skew(r3) @ _skew(qi))       # r3 × (−qi × δw_i)
+            Km[:, r:r + 3, :] = blk
+        return Kg + Km
+
+    # ------------------------------------------------------------------------------------------
+    # Stress
+    # ------------------------------------------------------------------------------------------
+
+    def von_mises(self, x: np.ndarray, R: np.ndarray | None = None) -> np.ndarray:
+        """(E,) maximum von Mises stress [Pa] per element, co-rotated small-strain recovery.
+
+        At both end sections: σ_max = peak |σ| over the section from N and both bending moments
+        (rectangle: the 4 corners, |N|/A + |M_y| c_z/I_y + |M_z| c_y/I_z; circle/tube: exact outer
+        perimeter), τ = peak St Venant torsional shear (rectangle: mid long side, Timoshenko–Goodier
+        series; circle/tube: T r_o/J), combined as sqrt(σ_max² + 3 τ²).  Approximation: the peaks of
+        σ and τ are combined as if they occurred at the same fiber (conservative for a rectangle,
+        where the corner τ is actually 0), and transverse shear stresses from shear forces are
+        neglected (Euler–Bernoulli).
+        """
+        sf = self.section_forces(x, R)
+        sig = self.section.max_normal_stress(sf[..., 0], sf[..., 2], sf[..., 3])
+        tau = np.abs(sf[..., 1]) * self._tau_per_T
+        return np.sqrt(sig ** 2 + 3.0 * tau ** 2).max(axis=1)

@@ -1,0 +1,144 @@
+"""The deformable object: mesh + element group + mass + gravity + grasp regions (seed 001 §3, eq. 22).
+
+The object frame ``object`` is the mesh's own frame (generated meshes are centered on the
+origin with their long axis along the configured axis).  M0 = Σ Mᵉ (Mᵉ = ∫ρNᵀN dV),
+K0 = Σ Kᵉ (Kᵉ = ∫BᵀEB dV) are assembled by the element group; the seed's damping
+Cᵉ = ∫μNᵀN dV is the mass-proportional part α M of the Rayleigh damping α M + β K, applied
+to the deformation rate only (elements/base.py).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+import scipy.sparse as sp
+
+from mm_dynamics.errors import ConfigError
+
+from .config import ObjectSpec, load_object_spec
+
+GRAVITY = np.array([0.0, 0.0, -9.81])
+
+
+def _build_mesh(spec: ObjectSpec):
+    """(nodes (N,3), cells, kind) from the mesh section."""
+    from . import meshes
+
+    p = spec.mesh.params
+    kind = spec.mesh.kind
+    if kind == "beam":
+        nodes, cells = meshes.beam_line(p["length"], p["elements"], axis=p["axis"])
+        return nodes, cells, "beam"
+    if kind == "box":
+        nodes, cells = meshes.box_tets(size=p["size"], divisions=p["divisions"])
+        return nodes, cells, "tet"
+    if kind == "cylinder":
+        nr, na, nl = p["divisions"]
+        nodes, cells = meshes.cylinder_tets(p["radius"], p["length"], nr, na, nl, axis=p["axis"])
+        return nodes, cells, "tet"
+    from .mesh_io import read_tet_mesh
+
+    nodes, cells = read_tet_mesh(p["path"], spec.source)
+    return nodes, cells, "tet"
+
+
+def _section(spec: ObjectSpec):
+    from .elements.beam import CircularSection, RectangularSection, TubeSection
+
+    p = spec.mesh.params
+    if p["shape"] == "rectangle":
+        return RectangularSection(p["width"], p["height"])
+    if p["shape"] == "circle":
+        return CircularSection(p["radius"])
+    return TubeSection(p["outer"], p["inner"])
+
+
+@dataclass
+class FEObject:
+    """Constant description of one deformable object (build with :func:`build_object`)."""
+
+    spec: ObjectSpec
+    nodes0: np.ndarray        # (N, 3) reference node positions, object frame [m]
+    cells: np.ndarray         # (E, 2) segments or (E, 4) tetrahedra
+    kind: str                 # "beam" | "tet"
+    group: object             # ElementGroup
+    M: sp.csr_matrix          # (ndof, ndof) mass matrix [kg, kg m²]
+    grasp_nodes: dict[str, np.ndarray]
+
+    @property
+    def dofs_per_node(self) -> int:
+        return self.group.dofs_per_node
+
+    @property
+    def n_nodes(self) -> int:
+        return len(self.nodes0)
+
+    @property
+    def ndof(self) -> int:
+        return self.n_nodes * self.dofs_per_node
+
+    def translation_dofs(self) -> np.ndarray:
+        """(N, 3) indices of the translational DOFs of every node."""
+        d = self.dofs_per_node
+        return (np.arange(self.n_nodes)[:, None] * d + np.arange(3)[None, :])
+
+    def gravity_force(self, g: np.ndarray = GRAVITY) -> np.ndarray:
+        """Consistent nodal gravity load M·(g on every translational DOF) [N]: exact ∫ρNᵀg dV."""
+        field = np.zeros(self.ndof)
+        field[self.translation_dofs()] = g
+        return self.M @ field
+
+    def total_mass(self) -> float:
+        """Total mass [kg] from the translational block of M (equals ρV)."""
+        ones = np.zeros(self.ndof)
+        ones[self.translation_dofs()[:, 0]] = 1.0
+        return float(ones @ (self.M @ ones))
+
+    def damping_matrix(self) -> sp.csr_matrix:
+        """Reference Rayleigh matrix α M + β K0 (acts on deformation rates, see elements/base.py)."""
+        m = self.spec.material
+        return (m.alpha * self.M + m.beta * self.group.stiffness_matrix()).tocsr()
+
+
+def _select_grasps(spec: ObjectSpec, nodes: np.ndarray) -> dict[str, np.ndarray]:
+    out = {}
+    for i, g in enumerate(spec.grasps):
+        dist = np.linalg.norm(nodes - np.asarray(g.point), axis=1)
+        idx = np.flatnonzero(dist <= g.radius)
+        if idx.size == 0:
+            raise ConfigError(spec.source, f"grasps[{i}]",
+                              f"grasp {g.name!r} has no nodes within {g.radius} m of {list(g.point)} "
+                              f"(nearest node {dist.min():.4g} m away)")
+        out[g.name] = idx
+    return out
+
+
+def build_object(spec: ObjectSpec) -> FEObject:
+    """Mesh, element group and mass matrix for ``spec``; bad meshes raise ConfigError naming the item."""
+    from .meshes import check_connected
+
+    mat = spec.material
+    try:
+        nodes, cells, kind = _build_mesh(spec)
+        check_connected(len(nodes), cells)
+        if kind == "beam":
+            from .elements.beam import CorotationalBeams
+
+            group = CorotationalBeams(nodes, cells, _section(spec), mat.young, mat.poisson, mat.density)
+        else:
+            from .elements.tet import CorotationalTets
+
+            group = CorotationalTets(nodes, cells, mat.young, mat.poisson, mat.density)
+    except ValueError as exc:
+        if isinstance(exc, ConfigError):
+            raise
+        raise ConfigError(spec.source, "mesh", str(exc)) from None
+    M = group.mass_matrix(lumped=spec.lumped_mass).tocsr()
+    return FEObject(spec, nodes, cells, kind, group, M, _select_grasps(spec, nodes))
+
+
+def load_object(path: Path | str) -> FEObject:
+    """Load an object file and build it."""
+    return build_object(load_object_spec(path))
