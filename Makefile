@@ -24,6 +24,7 @@ test: $(STAMP)
 
 bench: $(STAMP)
 	$(PY) bench/bench_dynamics.py
+	$(PY) bench/bench_fem.py
 
 clean:
 	rm -rf out build install log

@@ -152,10 +152,8 @@ class GeneralizedAlpha:
         return lin, ang
 
     def _forces(self, s: ObjectState, f_ext: np.ndarray, tangent: bool = False):
-        if self.d == 6:
-            fi = self.obj.group.internal_forces(s.x, s.v, s.R, s.w, self.mat.alpha, self.mat.beta, tangent=tangent)
-        else:
-            fi = self.obj.group.internal_forces(s.x, s.v, self.mat.alpha, self.mat.beta, tangent=tangent)
+        fi = self.obj.group.internal_forces(s.x, s.v, s.R, s.w, alpha=self.mat.alpha, beta=self.mat.beta,
+                                            tangent=tangent)
         return fi.f_elastic + fi.f_damping - f_ext, fi
 
     def _inertia(self, s: ObjectState) -> np.ndarray:
@@ -250,7 +248,9 @@ class GeneralizedAlpha:
             if self.grasped:
                 self._apply_grasps(new, motions)
                 a_vec = self._pack(new.a, new.al)
-            refresh = self._lu is None or it > self.reuse or (it == 1 and self._stale)
+            # refresh the factorization on first use, after a slow previous step, and every
+            # ``reuse`` iterations of a step that does not converge on the current one
+            refresh = self._lu is None or it % (self.reuse + 1) == 0 or (it == 1 and self._stale)
             g1, fi = self._forces(new, fext1, tangent=refresh)
             r = (1 - am) * self._inertia(new) + am * inertia_old + (1 - af) * g1 + af * g_old
             rf = r[self.free]
@@ -265,7 +265,7 @@ class GeneralizedAlpha:
             raise FloatingPointError(f"generalized-α Newton did not converge in {self.max_iter} iterations "
                                      f"at t={t1:.4f} s (residual {np.abs(rf).max():.3e})")
         new.g = g1
-        self._stale = it > self.reuse // 2  # slow convergence: refresh the factorization next step
+        self._stale = it > self.reuse  # slow convergence: refresh the factorization next step
         info = StepInfo(it, refact)
         if self.grasped:
             # reaction on grasped DOFs = what the grasps exert on the object: r_G with the grasp force added

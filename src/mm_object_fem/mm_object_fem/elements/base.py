@@ -48,10 +48,14 @@ class ElementGroup(Protocol):
 
     def internal_forces(self, x: np.ndarray, v: np.ndarray, R: np.ndarray | None = None,
                         omega: np.ndarray | None = None, alpha: float = 0.0,
-                        beta: float = 0.0) -> InternalForces:
+                        beta: float = 0.0, tangent: bool = True) -> InternalForces:
         """Co-rotational elastic force and deformation-rate damping (Rayleigh α M + β K applied to the
         co-rotated deformation rate only) at positions x (N,3) [m], velocities v (N,3) [m/s], and for
-        d = 6 nodal orientations R (N,3,3) and angular velocities omega (N,3) [rad/s], world axes."""
+        d = 6 nodal orientations R (N,3,3) and angular velocities omega (N,3) [rad/s], world axes.
+        With ``tangent=False`` only the forces are computed (K = C = None)."""
+
+    def strain_energy(self, x: np.ndarray, R: np.ndarray | None = None) -> float:
+        """Elastic strain energy of the co-rotated deformation [J]."""
 
     def von_mises(self, x: np.ndarray, R: np.ndarray | None = None) -> np.ndarray:
         """(n_elements,) maximum von Mises stress [Pa] in each element (co-rotated, small strain)."""
