@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import contextlib
+import io
 from pathlib import Path
 from xml.sax.saxutils import quoteattr
 
@@ -18,10 +20,15 @@ def read_tet_mesh(path: Path | str, source: str = "<object>") -> tuple[np.ndarra
     import meshio
 
     path = Path(path)
+    if not path.is_file():
+        raise ConfigError(source, "mesh.path", f"cannot read mesh {path}: no such file")
+    quiet = io.StringIO()
     try:
-        mesh = meshio.read(path)
-    except Exception as exc:  # meshio raises many types (ReadError, KeyError, ValueError ...)
-        msg = str(exc).strip().splitlines()[0] if str(exc).strip() else type(exc).__name__
+        with contextlib.redirect_stdout(quiet), contextlib.redirect_stderr(quiet):
+            mesh = meshio.read(path)
+    except (Exception, SystemExit) as exc:  # meshio raises many types, and exits on ambiguous formats
+        msg = str(exc).strip().splitlines()[0] if str(exc).strip() and not isinstance(exc, SystemExit) else ""
+        msg = msg or " ".join(quiet.getvalue().split()) or type(exc).__name__
         raise ConfigError(source, "mesh.path", f"cannot read mesh {path}: {msg}") from None
     tets = [c.data for c in mesh.cells if c.type == "tetra"]
     if not tets:
