@@ -154,3 +154,10 @@ def test_bad_object_files(tmp_path, mutate, expected):
     assert res.returncode == 2, res.stdout + res.stderr
     line = res.stderr.strip()
     assert "\n" not in line and line.startswith(f"mm: error: {path}: ") and expected in line, line
+
+
+def test_condensed_damping_does_not_drag_rigid_motion(beam):
+    cond = condensed_at_grasps(beam)
+    rigid_x = np.tile([1.0, 0, 0, 0, 0, 0], 2)
+    assert np.abs(cond.C0 @ rigid_x).max() < 1e-9 * max(np.abs(cond.C0).max(), 1e-30)
+    assert np.abs(cond.C0).max() > 0  # but deformation between the grasps is damped

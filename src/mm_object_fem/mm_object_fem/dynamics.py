@@ -213,6 +213,8 @@ class GeneralizedAlpha:
         # M a0 = −g with the grasped accelerations prescribed (rotary inertia at R = I is M's block)
         full = self._pack(s.a, s.al)
         rhs = -g - self.M @ full
+        if self.d == 6:  # gyroscopic moments ω × J ω (J_w = J_body at R = I)
+            rhs[self.rdofs] -= np.cross(s.w, np.einsum("nij,nj->ni", self.J_body, s.w)).ravel()
         full[self.free] += spla.splu(self.Mff).solve(rhs[self.free])
         s.a, s.al = self._unpack(full)
         s.g = g

@@ -97,9 +97,14 @@ class FEObject:
         return float(ones @ (self.M @ ones))
 
     def damping_matrix(self) -> sp.csr_matrix:
-        """Reference Rayleigh matrix α M + β K0 (acts on deformation rates, see elements/base.py)."""
+        """Damping matrix C0 in the reference configuration: the tangent of the deformation-rate
+        Rayleigh damping (α M + β K on the co-rotated deformation rate, elements/base.py), so rigid
+        motion is not damped."""
         m = self.spec.material
-        return (m.alpha * self.M + m.beta * self.group.stiffness_matrix()).tocsr()
+        zero = np.zeros((self.n_nodes, 3))
+        R = np.tile(np.eye(3), (self.n_nodes, 1, 1)) if self.dofs_per_node == 6 else None
+        w = zero if self.dofs_per_node == 6 else None
+        return self.group.internal_forces(self.nodes0, zero, R, w, alpha=m.alpha, beta=m.beta, tangent=True).C.tocsr()
 
 
 def _select_grasps(spec: ObjectSpec, nodes: np.ndarray) -> dict[str, np.ndarray]:
