@@ -12,6 +12,7 @@ import pytest
 import yaml
 
 from conftest import CONFIG
+from fem_helpers import free_flight
 from mm_object_fem.dynamics import GeneralizedAlpha, GraspMotion
 from mm_object_fem.grasp import condensed_at_grasps, grasp_dofs
 from mm_object_fem.limits import utilization
@@ -99,12 +100,7 @@ def test_free_flight_energy_and_momentum(beam):
     def energy(s):
         return ga.kinetic_energy(s) + obj.group.strain_energy(s.x, s.R)
 
-    e0, (p0, l0) = energy(s), ga.momentum(s)
-    worst = 0.0
-    for _ in range(2000):
-        s, _ = ga.step(s)
-        worst = max(worst, abs(energy(s) - e0))
-    p1, l1 = ga.momentum(s)
+    s, e0, worst, (p0, l0), (p1, l1) = free_flight(ga, s, 2000, energy)
     assert worst <= 1e-3 * e0
     assert np.linalg.norm(l1 - l0) <= 1e-3 * np.linalg.norm(l0)
     assert np.linalg.norm(p1 - p0) <= 1e-3 * max(np.linalg.norm(p0), obj.total_mass() * 0.05)

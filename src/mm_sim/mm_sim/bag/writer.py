@@ -201,15 +201,21 @@ def _primitive_array_converter(where: str, field: FieldSpec) -> Callable[[Any], 
             raise ValueError(f"{where}: expected a sequence, got {type(value).__name__}")
         else:
             value = list(value)
-        if size is not None:
-            n = len(value)
-            if fixed and n != size:
-                raise ValueError(f"{where}: fixed array needs exactly {size} elements, got {n}")
-            if bounded and n > size:
-                raise ValueError(f"{where}: bounded array takes at most {size} elements, got {n}")
+        _check_length(where, value, size, fixed, bounded)
         return value
 
     return convert
+
+
+def _check_length(where: str, value, size: int | None, fixed: bool, bounded: bool) -> None:
+    """Fixed arrays need exactly ``size`` elements, bounded ones at most ``size``."""
+    if size is None:
+        return
+    n = len(value)
+    if fixed and n != size:
+        raise ValueError(f"{where}: fixed array needs exactly {size} elements, got {n}")
+    if bounded and n > size:
+        raise ValueError(f"{where}: bounded array takes at most {size} elements, got {n}")
 
 
 def _message_array_converter(where: str, field: FieldSpec,
@@ -223,12 +229,7 @@ def _message_array_converter(where: str, field: FieldSpec,
             if isinstance(value, (str, bytes, Mapping)):
                 raise ValueError(f"{where}: expected a sequence of messages, got {type(value).__name__}")
             value = list(value)
-        if size is not None:
-            n = len(value)
-            if fixed and n != size:
-                raise ValueError(f"{where}: fixed array needs exactly {size} elements, got {n}")
-            if bounded and n > size:
-                raise ValueError(f"{where}: bounded array takes at most {size} elements, got {n}")
+        _check_length(where, value, size, fixed, bounded)
         if sub is not None:
             value = [sub(item) for item in value]
         return value
