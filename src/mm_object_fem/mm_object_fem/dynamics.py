@@ -74,6 +74,7 @@ class ObjectState:
     w: np.ndarray | None = None   # (N,3) [rad/s]
     al: np.ndarray | None = None  # (N,3) [rad/s²]
     g: np.ndarray | None = None   # residual forces f_el + f_d − f_ext at this state (ndof,)
+    a_prev: np.ndarray | None = None  # packed accelerations of the previous step (Newton predictor)
 
 
 @dataclass
@@ -101,7 +102,7 @@ class GeneralizedAlpha:
     """
 
     def __init__(self, obj: FEObject, dt: float, rho_inf: float | None = None, grasped: tuple[str, ...] = (),
-                 gravity: np.ndarray = GRAVITY, tol: float = 1e-9, max_iter: int = 30,
+                 gravity: np.ndarray = GRAVITY, tol: float = 1e-7, max_iter: int = 30,
                  reuse_iterations: int = 6) -> None:
         self.obj, self.dt = obj, float(dt)
         rho = obj.spec.rho_inf if rho_inf is None else rho_inf
@@ -173,9 +174,10 @@ class GeneralizedAlpha:
             P0 = np.asarray(self._grasp_spec[name].point)
             idx = self.obj.grasp_nodes[name]
             r = (self.obj.nodes0[idx] - P0) @ gm.Rg.T
+            wr = r @ skew(gm.w).T  # ω × r for every row (np.cross is slow on small arrays)
             s.x[idx] = gm.p + r
-            s.v[idx] = gm.v + np.cross(gm.w, r)
-            s.a[idx] = gm.a + np.cross(gm.al, r) + np.cross(gm.w, np.cross(gm.w, r))
+            s.v[idx] = gm.v + wr
+            s.a[idx] = gm.a + r @ skew(gm.al).T + wr @ skew(gm.w).T
             if self.d == 6:
                 s.R[idx] = gm.Rg
                 s.w[idx] = gm.w
@@ -237,8 +239,9 @@ class GeneralizedAlpha:
                           None if s.R is None else s.R.copy(), None if s.w is None else s.w.copy(),
                           None if s.al is None else s.al.copy())
         a_vec = self._pack(s.a, s.al)
-        a_old = a_vec.copy()
-        v_old = self._pack(s.v, s.w)
+        a_now = a_vec.copy()
+        if s.a_prev is not None:  # linear extrapolation of the acceleration: a better Newton start
+            a_vec = 2.0 * a_vec - s.a_prev
         motions = grasps(t1) if self.grasped else {}
         refact = False
         it = 0
@@ -267,6 +270,7 @@ class GeneralizedAlpha:
             raise FloatingPointError(f"generalized-α Newton did not converge in {self.max_iter} iterations "
                                      f"at t={t1:.4f} s (residual {np.abs(rf).max():.3e})")
         new.g = g1
+        new.a_prev = a_now
         self._stale = it > self.reuse  # slow convergence: refresh the factorization next step
         info = StepInfo(it, refact)
         if self.grasped:
