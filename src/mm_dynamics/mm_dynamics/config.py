@@ -11,7 +11,7 @@ z up, seed 001 §2); wheel positions are ground-contact points ℓ^{w_j} in {v}
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
@@ -184,7 +184,6 @@ class RobotSpec:
     wheels: tuple[WheelSpec, ...]
     arm: ArmSpec | None = None
     source: str = "<inline>"
-    extra: dict[str, Any] = field(default_factory=dict)
 
 
 def _read_wheel(r: Reader) -> WheelSpec:

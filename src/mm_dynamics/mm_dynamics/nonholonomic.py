@@ -65,9 +65,7 @@ class _Layout:
     castors: tuple[_Castor, ...]
     mobility: tuple[tuple[tuple[int, float], ...], ...]  # per speed: (wheel position in ``wheels``, weight)
     s_template: np.ndarray   # S with the constant arm identity block filled in
-    s_rows: np.ndarray       # (nnz,) row indices of the configuration-dependent entries of S
-    s_cols: np.ndarray
-    s_flat: np.ndarray       # the same entries as flat indices
+    s_flat: np.ndarray       # flat indices of the configuration-dependent entries of S, in fill order
     gtg_const: tuple[float, ...]   # (a00, a01, a02, a11, a12, a22) of GᵀG from rows that never change
     mobility_const: tuple[bool, ...]  # mobility row uses fixed wheels only (constant row)
 
@@ -117,7 +115,7 @@ def _layout(mm) -> _Layout:
         if is_const:
             const_rows.append(sum(wgt * np.array(wheels[j].X0) for j, wgt in item))
     gtg = sum(np.outer(r, r) for r in const_rows) if const_rows else np.zeros((3, 3))
-    cache = _Layout(tuple(wheels), castors, mobility, template, rows_a, cols_a,
+    cache = _Layout(tuple(wheels), castors, mobility, template,
                     np.ravel_multi_index((rows_a, cols_a), template.shape),
                     tuple(float(gtg[i, j]) for i, j in ((0, 0), (0, 1), (0, 2), (1, 1), (1, 2), (2, 2))), const)
     mm._nh_layout = cache

@@ -42,9 +42,6 @@ import numpy as np
 from mm_dynamics.config import Reader, RobotSpec, load_robot_spec, load_yaml
 from mm_dynamics.errors import ConfigError
 
-KNOWN_FUTURE_SECTIONS = ()  # object / controller / task arrive with later issues
-
-
 @dataclass(frozen=True)
 class Reference:
     """A scalar reference signal r(t) [rad]."""
