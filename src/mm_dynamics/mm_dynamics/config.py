@@ -173,6 +173,7 @@ class PlatformSpec:
     com_height: float
     mobility: tuple[dict[str, float], ...]
     steering_groups: tuple[str, ...] = ()
+    friction: float = 0.6  # wheel–ground friction coefficient η (seed 001 §5), used by stability margins
 
 
 @dataclass(frozen=True)
@@ -236,6 +237,7 @@ def robot_spec_from_dict(data: dict, source: str = "<inline>", base_dir: Path | 
     iyy = inertia_r.number("iyy", izz / 2.0, positive=True)
     inertia_r.finish()
     com_height = p.number("com_height", positive=True)
+    friction = p.number("friction", 0.6, positive=True)
     mobility_raw = p.raw("mobility")
     if not isinstance(mobility_raw, list) or not mobility_raw:
         raise p.error("mobility", "expected a non-empty list of {wheel: weight} mappings")
@@ -274,7 +276,7 @@ def robot_spec_from_dict(data: dict, source: str = "<inline>", base_dir: Path | 
         a.finish()
         arm = ArmSpec(urdf, xyz, rpy, ee, init)
     r.finish()
-    platform = PlatformSpec(mass, (ixx, iyy, izz), com_height, tuple(mobility), groups)
+    platform = PlatformSpec(mass, (ixx, iyy, izz), com_height, tuple(mobility), groups, friction)
     return RobotSpec(name, platform, wheels, arm, source)
 
 

@@ -1,0 +1,22 @@
+# Field carrier, Ackermann variant (seed 003 sec. 2.6): four wheels, wheelbase 0.9 m, track 0.7 m,
+# Ackermann-linked front steering, driven rear wheels; same body, arm and heights as field_carrier.
+description: field carrier, 4-wheel Ackermann, with mm_arm6
+platform:
+  mass: 120.0
+  inertia: {ixx: 6.5, iyy: 9.0, izz: 12.0}
+  com_height: 0.35
+  friction: 0.6
+  mobility:
+    - {rear_left: 0.5, rear_right: 0.5}
+wheels:
+  - {name: front_left, kind: steered, position: [0.45, 0.35], radius: 0.2, mass: 4.0,
+     steering: {group: phi, coupling: ackermann, rear_axle_x: -0.45}}
+  - {name: front_right, kind: steered, position: [0.45, -0.35], radius: 0.2, mass: 4.0,
+     steering: {group: phi, coupling: ackermann, rear_axle_x: -0.45}}
+  - {name: rear_left, kind: fixed, position: [-0.45, 0.35], radius: 0.2, mass: 4.0, actuation: driven}
+  - {name: rear_right, kind: fixed, position: [-0.45, -0.35], radius: 0.2, mass: 4.0, actuation: driven}
+arm:
+  urdf: ../arms/mm_arm6.urdf
+  mount: {xyz: [0.2, 0.0, 0.15]}
+  ee_frame: tool0
+  initial: [0.0, -1.2, 1.8, -0.6, 1.5708, 0.0]
