@@ -110,3 +110,11 @@ def test_core_packages_import_no_rclpy():
         for f in (src / pkg / pkg).rglob("*.py"):
             text = f.read_text()
             assert "import rclpy" not in text and "from rclpy" not in text, f
+
+
+def test_cli_usage_errors_are_one_line():
+    for args in (["sim"], ["bogus"], ["sim", str(CONFIG / "scenarios" / "example1_circle.yaml"), "--duration", "-1"],
+                 ["object", "modes"]):
+        res = _run(*args)
+        assert res.returncode == 2 and len(res.stderr.strip().splitlines()) == 1, res.stderr
+        assert res.stderr.startswith("mm: error: ")

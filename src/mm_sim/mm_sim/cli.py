@@ -49,9 +49,16 @@ def _cmd_object_modes(args: argparse.Namespace) -> int:
     return 0
 
 
+class _Parser(argparse.ArgumentParser):
+    """argparse with one-line errors (``mm: error: ...``, exit status 2) instead of usage + error."""
+
+    def error(self, message: str):  # type: ignore[override]
+        self.exit(2, f"mm: error: {message} (see '{self.prog} --help')\n")
+
+
 def build_parser() -> argparse.ArgumentParser:
-    parser = argparse.ArgumentParser(prog="mm", description="Mobile manipulator team simulation tools.")
-    sub = parser.add_subparsers(dest="command", required=True)
+    parser = _Parser(prog="mm", description="Mobile manipulator team simulation tools.")
+    sub = parser.add_subparsers(dest="command", required=True, parser_class=_Parser)
     sim = sub.add_parser("sim", help="run a scenario in-process")
     sim.add_argument("scenario", type=Path, help="scenario YAML file")
     sim.add_argument("--duration", type=float, default=None, help="sim time [s] (default: the scenario's)")
@@ -59,7 +66,7 @@ def build_parser() -> argparse.ArgumentParser:
     sim.add_argument("--plot", type=Path, default=None, help="write PNG plots into this directory")
     sim.set_defaults(func=_cmd_sim)
     obj = sub.add_parser("object", help="deformable-object tools")
-    obj_sub = obj.add_subparsers(dest="object_command", required=True)
+    obj_sub = obj.add_subparsers(dest="object_command", required=True, parser_class=_Parser)
     modes = obj_sub.add_parser("modes", help="natural frequencies of an object file")
     modes.add_argument("object", type=Path, help="object YAML file")
     group = modes.add_mutually_exclusive_group()

@@ -167,7 +167,9 @@ def _initial(r: Reader | None, spec: RobotSpec) -> InitialState:
     arm = None
     if r.has("arm"):
         raw = r.raw("arm")
-        arm = r.vector("arm", len(raw) if isinstance(raw, list) else -1)
+        if not isinstance(raw, list):
+            raise r.error("arm", f"expected a list of joint angles [rad], got {raw!r}")
+        arm = r.vector("arm", len(raw))
     init = InitialState(r.number("x", 0.0), r.number("y", 0.0), r.number("yaw", 0.0), steering, arm)
     r.finish()
     return init
