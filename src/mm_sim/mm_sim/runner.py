@@ -54,7 +54,8 @@ def build_robot(entry: RobotEntry) -> RobotRun:
 
 
 def joint_state_arrays(mm: MobileManipulator, q: np.ndarray, eta: np.ndarray, u: np.ndarray):
-    """Names, positions [rad], velocities [rad/s], efforts [N m] of every Pinocchio joint but the base.
+    """Names, positions [rad], velocities [rad/s], efforts [N m] of every Pinocchio joint but the base,
+    and the Pinocchio velocity v = S η (its first three entries are the body twist).
 
     A steering group's torque τ_φ is reported split on its n wheels' steering joints as
     τ_φ / (n dφ^{w_j}/dφ) (the split with the same power; for one identity-coupled wheel it is τ_φ).
@@ -87,7 +88,7 @@ def joint_state_arrays(mm: MobileManipulator, q: np.ndarray, eta: np.ndarray, u:
         pos += list(q[mm.seed_arm0:])
         vel += list(v[mm.arm_v0:])
         eff += list(u[len(names_u) - mm.n_arm:])
-    return names, np.array(pos), np.array(vel), np.array(eff), v[:3]
+    return names, np.array(pos), np.array(vel), np.array(eff), v
 
 
 @dataclass
@@ -138,7 +139,7 @@ def run_scenario(scenario: Scenario, duration: float | None = None, record: Path
 def _sample(r: RobotRun, t: float, t_ns: int, writer, check_constraints: bool) -> None:
     mm = r.mm
     u = r.control(t, r.q, r.eta)
-    names, pos, vel, eff, twist = joint_state_arrays(mm, r.q, r.eta, u)
+    names, pos, vel, eff, v = joint_state_arrays(mm, r.q, r.eta, u)
     r.t.append(t)
     r.q_hist.append(r.q.copy())
     r.eta_hist.append(r.eta.copy())
@@ -146,12 +147,11 @@ def _sample(r: RobotRun, t: float, t_ns: int, writer, check_constraints: bool) -
     r.energy_hist.append(kinetic_energy(mm, r.q, r.eta))
     r.work_hist.append(r.work)
     if check_constraints:
-        S, _, _ = velocity_maps(mm, r.q, r.eta)
         A = rolling_constraint_matrix(mm, mm.pin_configuration(r.q))
-        r.max_constraint = max(r.max_constraint, float(np.abs(A @ (S @ r.eta)).max()))
+        r.max_constraint = max(r.max_constraint, float(np.abs(A @ v).max()))
     if writer is not None:
         name = r.entry.name
-        writer.write(f"/{name}/odom", msg_from_odometry(name, t_ns, r.q, twist, mm.spec.platform.com_height), t_ns)
+        writer.write(f"/{name}/odom", msg_from_odometry(name, t_ns, r.q, v[:3], mm.spec.platform.com_height), t_ns)
         writer.write(f"/{name}/joint_states", msg_from_joint_state(t_ns, names, pos, vel, eff), t_ns)
 
 
