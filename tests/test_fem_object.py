@@ -157,3 +157,30 @@ def test_condensed_damping_does_not_drag_rigid_motion(beam):
     rigid_x = np.tile([1.0, 0, 0, 0, 0, 0], 2)
     assert np.abs(cond.C0 @ rigid_x).max() < 1e-9 * max(np.abs(cond.C0).max(), 1e-30)
     assert np.abs(cond.C0).max() > 0  # but deformation between the grasps is damped
+
+
+def _rigid_grasp_map(points, origin):
+    """G (6m, 6): grasp twists of a rigid motion [v; ω] of the object about ``origin``."""
+    G = np.zeros((6 * len(points), 6))
+    for k, p in enumerate(points):
+        r = np.asarray(p, float) - origin
+        G[6 * k:6 * k + 3, :3] = np.eye(3)
+        G[6 * k:6 * k + 3, 3:] = -np.array([[0, -r[2], r[1]], [r[2], 0, -r[0]], [-r[1], r[0], 0]])
+        G[6 * k + 3:6 * k + 6, 3:] = np.eye(3)
+    return G
+
+
+@pytest.mark.parametrize("name,dims", [("polymer_beam", (2.0, 0.10, 0.05)), ("bale", (1.2, 0.8, 0.6))])
+def test_condensed_mass_on_rigid_grasp_motion_is_the_rigid_body_inertia(name, dims):
+    """Gᵀ M0 G = the object's spatial inertia at its center (closed form for a box): what the augmented
+    object (seed eq. 23, Khatib) sees when the object moves rigidly."""
+    obj = load_object(CONFIG / "objects" / f"{name}.yaml")
+    cond = condensed_at_grasps(obj)
+    G = _rigid_grasp_map([g.point for g in obj.spec.grasps], np.zeros(3))
+    got = G.T @ cond.M0 @ G
+    m = obj.total_mass()
+    a, b, c = dims
+    expected = np.zeros((6, 6))
+    expected[:3, :3] = m * np.eye(3)
+    expected[3:, 3:] = np.diag([m * (b * b + c * c), m * (a * a + c * c), m * (a * a + b * b)]) / 12.0
+    np.testing.assert_allclose(got, expected, rtol=0, atol=1e-9 * m)
