@@ -21,7 +21,7 @@ import numpy as np
 import pinocchio as pin
 from scipy.linalg.lapack import dposv
 
-from .nonholonomic import rolling_constraint_matrix, velocity_maps
+from .nonholonomic import constrained_state, rolling_constraint_matrix
 
 LWA = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
 
@@ -113,10 +113,7 @@ class ReducedDynamics:
 
 def reduced_dynamics(mm, q_seed: np.ndarray, eta: np.ndarray) -> ReducedDynamics:
     """Reduced dynamics Q η̇ + f + g = B(τ − F_e), seed 001 eq. (20)."""
-    steer = mm.steering_angles(q_seed)
-    S, sd, qd = velocity_maps(mm, q_seed, eta, steer)
-    qp = mm.pin_configuration(q_seed, steer)
-    v = S @ eta
+    S, sd, qd, qp, v = constrained_state(mm, q_seed, eta)
     model, data = mm.model, mm.data
     M = pin.crba(model, data, qp)
     G = pin.computeGeneralizedGravity(model, data, qp)
@@ -140,13 +137,11 @@ def forward_dynamics(mm, q_seed: np.ndarray, eta: np.ndarray, u: np.ndarray,
     ee_wrench : (6,) optional end-effector load [F_ee; T_ee] in ``world`` axes at the
         end-effector point [N, N m] (eq. 17).
     """
-    steer = mm.steering_angles(q_seed)
-    S, sd, qd = velocity_maps(mm, q_seed, eta, steer)
-    qp = mm.pin_configuration(q_seed, steer)
+    S, sd, qd, qp, v = constrained_state(mm, q_seed, eta)
     model, data = mm.model, mm.data
     M = pin.crba(model, data, qp)
     maps = mm._actuator_maps
-    tau = maps.joint @ u - pin.rnea(model, data, qp, S @ eta, sd)
+    tau = maps.joint @ u - pin.rnea(model, data, qp, v, sd)
     if ee_wrench is not None:
         tau += ee_jacobian(mm, qp).T @ ee_wrench
     rhs = S.T @ tau
@@ -212,10 +207,7 @@ def mount_wrench(mm, q_seed: np.ndarray, eta: np.ndarray, eta_dot: np.ndarray,
     actual acceleration v̇ = S η̇ + Ṡ η.
     """
     model, data = mm.model, mm.data
-    steer = mm.steering_angles(q_seed)
-    S, sd, _ = velocity_maps(mm, q_seed, eta, steer)
-    qp = mm.pin_configuration(q_seed, steer)
-    v = S @ eta
+    S, sd, _, qp, v = constrained_state(mm, q_seed, eta)
     a = S @ eta_dot + sd
     fext = None
     if ee_wrench is not None and mm.n_arm:
@@ -273,10 +265,7 @@ def wheel_ground_reactions(mm, q_seed: np.ndarray, eta: np.ndarray, eta_dot: np.
     constraints, the split is statically indeterminate and the least-norm one is returned.
     """
     model, data = mm.model, mm.data
-    steer = mm.steering_angles(q_seed)
-    S, sd, _ = velocity_maps(mm, q_seed, eta, steer)
-    qp = mm.pin_configuration(q_seed, steer)
-    v = S @ eta
+    S, sd, _, qp, v = constrained_state(mm, q_seed, eta)
     a = S @ eta_dot + sd
     A = rolling_constraint_matrix(mm, qp)
     resid = pin.rnea(model, data, qp, v, a) - joint_torques(mm, u)
@@ -321,6 +310,5 @@ def wheel_ground_reactions(mm, q_seed: np.ndarray, eta: np.ndarray, eta_dot: np.
 
 def kinetic_energy(mm, q_seed: np.ndarray, eta: np.ndarray) -> float:
     """Kinetic energy ½ vᵀ M v [J] with v = S η."""
-    steer = mm.steering_angles(q_seed)
-    S, _, _ = velocity_maps(mm, q_seed, eta, steer)
-    return float(pin.computeKineticEnergy(mm.model, mm.data, mm.pin_configuration(q_seed, steer), S @ eta))
+    _, _, _, qp, v = constrained_state(mm, q_seed, eta)
+    return float(pin.computeKineticEnergy(mm.model, mm.data, qp, v))

@@ -293,6 +293,17 @@ def velocity_maps(mm, q_seed: np.ndarray, eta: np.ndarray, steer: list | None = 
     return S, sd, qd
 
 
+def constrained_state(mm, q_seed: np.ndarray, eta: np.ndarray):
+    """Everything a state needs from the seed coordinates, computed once.
+
+    Returns (S, sdot_eta, qdot_seed, q_pin, v) with v = S η the Pinocchio velocity; the
+    steering couplings are evaluated once and shared by S and q_pin.
+    """
+    steer = mm.steering_angles(q_seed)
+    S, sd, qd = velocity_maps(mm, q_seed, eta, steer)
+    return S, sd, qd, mm.pin_configuration(q_seed, steer), S @ eta
+
+
 def rolling_constraint_matrix(mm, q_pin: np.ndarray) -> np.ndarray:
     """A(q) from Pinocchio frame Jacobians, independent of :func:`velocity_maps`.
 

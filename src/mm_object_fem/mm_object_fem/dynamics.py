@@ -75,6 +75,7 @@ class ObjectState:
     al: np.ndarray | None = None  # (N,3) [rad/s²]
     g: np.ndarray | None = None   # residual forces f_el + f_d − f_ext at this state (ndof,)
     a_prev: np.ndarray | None = None  # packed accelerations of the previous step (Newton predictor)
+    inertia: np.ndarray | None = None  # M a (+ J_w α + ω × J_w ω) at this state (ndof,)
 
 
 @dataclass
@@ -114,7 +115,8 @@ class GeneralizedAlpha:
         d = obj.dofs_per_node
         self.d = d
         self.grasped = tuple(grasped)
-        fixed = np.concatenate([grasp_dofs(obj, n) for n in grasped]) if grasped else np.zeros(0, int)
+        self._grasp_dof_sets = [grasp_dofs(obj, n) for n in self.grasped]
+        fixed = np.concatenate(self._grasp_dof_sets) if grasped else np.zeros(0, int)
         self.fixed = np.sort(fixed)
         self.free = np.setdiff1d(np.arange(obj.ndof), self.fixed)
         self.f_gravity = obj.gravity_force(gravity)
@@ -234,10 +236,9 @@ class GeneralizedAlpha:
         h, am, af, gam, bet = self.dt, self.am, self.af, self.gamma, self.beta
         t1 = s.t + h
         fext1 = self.f_gravity + (f_ext(t1) if f_ext is not None else 0.0)
-        # predictor with a_{n+1} = a_n
-        new = ObjectState(t1, s.x.copy(), s.v.copy(), s.a.copy(),
-                          None if s.R is None else s.R.copy(), None if s.w is None else s.w.copy(),
-                          None if s.al is None else s.al.copy())
+        # Newton start: a_{n+1} extrapolated from a_n and a_{n−1} (a_n on the first step); the
+        # kinematic fields of ``new`` are rebuilt from it by _update_kinematics
+        new = ObjectState(t1, s.x, s.v, s.a, s.R, s.w, s.al)
         a_vec = self._pack(s.a, s.al)
         a_now = a_vec.copy()
         if s.a_prev is not None:  # linear extrapolation of the acceleration: a better Newton start
@@ -246,7 +247,7 @@ class GeneralizedAlpha:
         refact = False
         it = 0
         g_old = s.g
-        inertia_old = self._inertia(s)
+        inertia_old = s.inertia if s.inertia is not None else self._inertia(s)
         scale = max(np.abs(fext1).max(), np.abs(inertia_old).max(), 1e-12)
         for it in range(1, self.max_iter + 1):
             self._update_kinematics(s, new, a_vec)
@@ -257,7 +258,8 @@ class GeneralizedAlpha:
             # ``reuse`` iterations of a step that does not converge on the current one
             refresh = self._lu is None or it % (self.reuse + 1) == 0 or (it == 1 and self._stale)
             g1, fi = self._forces(new, fext1, tangent=refresh)
-            r = (1 - am) * self._inertia(new) + am * inertia_old + (1 - af) * g1 + af * g_old
+            inertia_new = self._inertia(new)
+            r = (1 - am) * inertia_new + am * inertia_old + (1 - af) * g1 + af * g_old
             rf = r[self.free]
             if np.abs(rf).max() <= max(self.tol * scale, self.force_floor):
                 break
@@ -270,15 +272,14 @@ class GeneralizedAlpha:
             raise FloatingPointError(f"generalized-α Newton did not converge in {self.max_iter} iterations "
                                      f"at t={t1:.4f} s (residual {np.abs(rf).max():.3e})")
         new.g = g1
+        new.inertia = inertia_new
         new.a_prev = a_now
         self._stale = it > self.reuse  # slow convergence: refresh the factorization next step
         info = StepInfo(it, refact)
         if self.grasped:
-            # reaction on grasped DOFs = what the grasps exert on the object: r_G with the grasp force added
-            react = (1 - am) * self._inertia(new) + am * inertia_old + (1 - af) * g1 + af * g_old
-            for name in self.grasped:
-                idx = grasp_dofs(self.obj, name)
-                f_nodes = react[idx].reshape(-1, self.d)
+            # the residual on the grasped DOFs is what the grasps must exert on the object
+            for name, idx in zip(self.grasped, self._grasp_dof_sets):
+                f_nodes = r[idx].reshape(-1, self.d)
                 pts = new.x[self.obj.grasp_nodes[name]]
                 p = motions[name].p
                 force = f_nodes[:, :3].sum(axis=0)
