@@ -131,7 +131,7 @@ class MobileManipulator:
             z_center = w.radius - h  # wheel center height in {v}
             disk = pin.Inertia(w.mass, np.zeros(3),
                                np.diag([w.diametral_inertia, w.spin_inertia, w.diametral_inertia]))
-            idx = WheelIndex(w, spin_v=-1, spin_seed=seed_spin0 + k)
+            idx = WheelIndex(w, spin_v=-1, spin_seed=seed_spin0 + k)  # v indices: set below
             if w.kind == "fixed":
                 parent = self.base_joint
                 place = pin.SE3(pin.utils.rotate("z", w.heading),
@@ -141,8 +141,6 @@ class MobileManipulator:
                                     pin.SE3(np.eye(3), np.array([w.position[0], w.position[1], z_center])),
                                     f"{w.name}_steer")
                 model.addJointFrame(sj)
-                idx.steer_v = model.joints[sj].idx_v
-                idx.steer_q = model.joints[sj].idx_q
                 idx.group = self.groups.index(w.steering.group)
                 parent, place = sj, pin.SE3.Identity()
             else:  # castor
@@ -150,15 +148,12 @@ class MobileManipulator:
                                     pin.SE3(np.eye(3), np.array([w.position[0], w.position[1], z_center])),
                                     f"{w.name}_swivel")
                 model.addJointFrame(cj)
-                idx.swivel_v = model.joints[cj].idx_v
                 idx.swivel_seed = seed_castor0 + castor_count
                 castor_count += 1
                 parent, place = cj, pin.SE3(np.eye(3), np.array([-w.trail, 0.0, 0.0]))
             spin = model.addJoint(parent, pin.JointModelRUBY(), place, f"{w.name}_spin")
             model.addJointFrame(spin)
             model.appendBodyToJoint(spin, disk, pin.SE3.Identity())
-            idx.spin_v = model.joints[spin].idx_v
-            idx.center_frame = model.getFrameId(f"{w.name}_spin")
             self.wheels.append(idx)
         self.n_platform_v = model.nv
         mount = pin.SE3.Identity()
@@ -178,14 +173,15 @@ class MobileManipulator:
             self.mount_frame = model.addFrame(pin.Frame("mm", self.base_joint, self.base_frame,
                                                         mount, pin.FrameType.OP_FRAME))
         self.mount_placement = mount
-        for wi in self.wheels:  # appendModel may renumber frames and joints: look up by name
+        # indices in the final model (appendModel may renumber frames and joints): look up by name
+        for wi in self.wheels:
             jspin = model.getJointId(f"{wi.spec.name}_spin")
             wi.spin_v = model.joints[jspin].idx_v
             wi.center_frame = model.getFrameId(f"{wi.spec.name}_spin")
-            if wi.steer_v >= 0:
+            if wi.spec.kind == "steered":
                 js = model.joints[model.getJointId(f"{wi.spec.name}_steer")]
                 wi.steer_v, wi.steer_q = js.idx_v, js.idx_q
-            if wi.swivel_v >= 0:
+            if wi.spec.kind == "castor":
                 wi.swivel_v = model.joints[model.getJointId(f"{wi.spec.name}_swivel")].idx_v
         self.base_joint = model.getJointId("base")
         self.base_frame = model.getFrameId("base")
