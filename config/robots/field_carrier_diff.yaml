@@ -17,4 +17,4 @@ arm:
   urdf: ../arms/mm_arm6.urdf
   mount: {xyz: [0.2, 0.0, 0.15]}
   ee_frame: tool0
-  initial: [0.0, -1.2, 1.8, -0.6, 1.5708, 0.0]
+  initial: [3.1416, -1.0, 1.6, -2.17, 1.5708, 0.0]   # ready pose: arm forward, tool pointing down

@@ -54,3 +54,42 @@ class DriveSteerPD:
             qa = q[mm.seed_arm0:]
             u[self.arm_u0:] = G[mm.arm_v0:] + kp * (q_ref - qa) - kd * eta[mm.eta_arm0:]
         return u
+
+
+class ArmHold:
+    """Holding controller: braked platform, arm joint PD with gravity and load compensation.
+
+        τ_arm = G_arm(q) − J_armᵀ W_load + K_p (q_ref(t) − q_arm) − K_d q̇_arm,
+
+    with G the generalized gravity of the whole robot (arm rows), J_arm the arm columns of the
+    end-effector Jacobian (world axes at the ee point) and W_load the expected wrench of the object on
+    the end effector (the static share from the initial equilibrium): at q = q_ref, at rest, under that
+    load the arm is in equilibrium with zero PD error.  Wheels and steering get no torque (the brakes
+    lock the platform: integrate with ``free = mm.arm_eta`` slice).
+
+    Parameters
+    ----------
+    kp, kd : joint gains [N m/rad], [N m s/rad] (scalars or per joint).
+    q_ref : t -> (n_arm,) joint reference [rad].
+    load : (6,) W_load [N, N m].
+    """
+
+    def __init__(self, mm, kp, kd, q_ref: Callable[[float], np.ndarray], load: np.ndarray) -> None:
+        self.mm = mm
+        self.kp = np.broadcast_to(np.asarray(kp, float), (mm.n_arm,)).copy()
+        self.kd = np.broadcast_to(np.asarray(kd, float), (mm.n_arm,)).copy()
+        self.q_ref = q_ref
+        self.load = np.asarray(load, float)
+        self.n_u = len(actuator_names(mm))
+        self.arm_u0 = self.n_u - mm.n_arm
+
+    def __call__(self, t: float, q: np.ndarray, eta: np.ndarray) -> np.ndarray:
+        mm = self.mm
+        qp = mm.pin_configuration(q)
+        G = pin.computeGeneralizedGravity(mm.model, mm.data, qp)[mm.arm_v0:]
+        J = pin.computeFrameJacobian(mm.model, mm.data, qp, mm.ee_frame,
+                                     pin.ReferenceFrame.LOCAL_WORLD_ALIGNED)[:, mm.arm_v0:]
+        u = np.zeros(self.n_u)
+        u[self.arm_u0:] = (G - J.T @ self.load + self.kp * (self.q_ref(t) - q[mm.seed_arm0:])
+                           - self.kd * eta[mm.eta_arm0:])
+        return u

@@ -125,7 +125,8 @@ def reduced_dynamics(mm, q_seed: np.ndarray, eta: np.ndarray) -> ReducedDynamics
 
 
 def forward_dynamics(mm, q_seed: np.ndarray, eta: np.ndarray, u: np.ndarray,
-                     ee_wrench: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray]:
+                     ee_wrench: np.ndarray | None = None, free: slice | None = None
+                     ) -> tuple[np.ndarray, np.ndarray]:
     """(q̇_seed, η̇) from eq. (20) solved for η̇: Q η̇ = B(τ − F_e) − f − g.
 
     The hot path of every simulation step: one CRBA, one RNEA (M Ṡη + C v + G in one
@@ -136,6 +137,9 @@ def forward_dynamics(mm, q_seed: np.ndarray, eta: np.ndarray, u: np.ndarray,
     u : (n_u,) actuator efforts [N m], see :func:`actuator_names`.
     ee_wrench : (6,) optional end-effector load [F_ee; T_ee] in ``world`` axes at the
         end-effector point [N, N m] (eq. 17).
+    free : optional slice of η that moves; the other reduced speeds are locked at zero (a braked
+        platform: η_base ≡ 0, the brakes and the ground take whatever holds them) and get η̇ = 0.
+        Only the free rows of eq. (20) are solved: Q_ff η̇_f = rhs_f.
     """
     S, sd, qd, qp, v = constrained_state(mm, q_seed, eta)
     model, data = mm.model, mm.data
@@ -144,10 +148,19 @@ def forward_dynamics(mm, q_seed: np.ndarray, eta: np.ndarray, u: np.ndarray,
     tau = maps.joint @ u - pin.rnea(model, data, qp, v, sd)
     if ee_wrench is not None:
         tau += ee_jacobian(mm, qp).T @ ee_wrench
-    rhs = S.T @ tau
-    if mm.n_groups:
-        rhs += maps.group @ u
-    _, eta_dot, info = dposv(S.T @ (M @ S), rhs)
+    if free is None:
+        rhs = S.T @ tau
+        if mm.n_groups:
+            rhs += maps.group @ u
+        _, eta_dot, info = dposv(S.T @ (M @ S), rhs)
+    else:
+        Sf = S[:, free]
+        rhs = Sf.T @ tau
+        if mm.n_groups:
+            rhs += maps.group[free] @ u
+        _, ed_free, info = dposv(Sf.T @ (M @ Sf), rhs)
+        eta_dot = np.zeros(mm.n_eta)
+        eta_dot[free] = ed_free
     if info != 0:
         raise FloatingPointError(f"reduced mass matrix Q not positive definite (LAPACK info {info})")
     return qd, eta_dot
@@ -168,14 +181,20 @@ class OperationalSpace:
     mu: np.ndarray
     nu: np.ndarray
     reduced: ReducedDynamics
+    free: slice | None = None
 
     def actuator_force(self, mm, u: np.ndarray) -> np.ndarray:
         """F = J̄ᵀ B τ: the operational force the actuators produce (eq. 21)."""
-        return self.Jbar.T @ reduced_input(mm, self.reduced.S, u)
+        Bu = reduced_input(mm, self.reduced.S, u)
+        return self.Jbar.T @ (Bu if self.free is None else Bu[self.free])
 
 
-def operational_space(mm, q_seed: np.ndarray, eta: np.ndarray) -> OperationalSpace:
-    """Λ = (J Q⁻¹ Jᵀ)⁻¹, J̄ = Q⁻¹JᵀΛ, μ = J̄ᵀf − Λ J̇η, ν = J̄ᵀg (seed 001 eq. 21)."""
+def operational_space(mm, q_seed: np.ndarray, eta: np.ndarray, free: slice | None = None) -> OperationalSpace:
+    """Λ = (J Q⁻¹ Jᵀ)⁻¹, J̄ = Q⁻¹JᵀΛ, μ = J̄ᵀf − Λ J̇η, ν = J̄ᵀg (seed 001 eq. 21).
+
+    free : optional slice of moving reduced speeds (see :func:`forward_dynamics`); J, J̄ then have
+        only those columns/rows and Λ is the end-effector inertia with the others locked.
+    """
     rd = reduced_dynamics(mm, q_seed, eta)
     model, data = mm.model, mm.data
     J = ee_jacobian(mm, rd.q_pin) @ rd.S
@@ -183,13 +202,16 @@ def operational_space(mm, q_seed: np.ndarray, eta: np.ndarray) -> OperationalSpa
     pin.updateFramePlacement(model, data, mm.ee_frame)
     acc = pin.getFrameClassicalAcceleration(model, data, mm.ee_frame, LWA)
     jdot_eta = np.concatenate([acc.linear, acc.angular])  # J̇η = J̇_pin v + J_pin Ṡη
-    Qinv_Jt = np.linalg.solve(rd.Q, J.T)
+    Q, f, g = rd.Q, rd.f, rd.g
+    if free is not None:
+        J, Q, f, g = J[:, free], Q[free, free], f[free], g[free]
+    Qinv_Jt = np.linalg.solve(Q, J.T)
     Lam = np.linalg.inv(J @ Qinv_Jt)
     Lam = 0.5 * (Lam + Lam.T)
     Jbar = Qinv_Jt @ Lam
-    mu = Jbar.T @ rd.f - Lam @ jdot_eta
-    nu = Jbar.T @ rd.g
-    return OperationalSpace(J, jdot_eta, Lam, Jbar, mu, nu, rd)
+    mu = Jbar.T @ f - Lam @ jdot_eta
+    nu = Jbar.T @ g
+    return OperationalSpace(J, jdot_eta, Lam, Jbar, mu, nu, rd, free)
 
 
 def _world_force_at(oMi: pin.SE3, f_local: pin.Force, point: np.ndarray) -> np.ndarray:
@@ -312,3 +334,33 @@ def kinetic_energy(mm, q_seed: np.ndarray, eta: np.ndarray) -> float:
     """Kinetic energy ½ vᵀ M v [J] with v = S η."""
     _, _, _, qp, v = constrained_state(mm, q_seed, eta)
     return float(pin.computeKineticEnergy(mm.model, mm.data, qp, v))
+
+
+def potential_energy(mm, q_seed: np.ndarray) -> float:
+    """Gravitational potential energy Σ m_i g z_ci [J] (zero at z = 0 of ``world``)."""
+    return float(pin.computePotentialEnergy(mm.model, mm.data, mm.pin_configuration(q_seed)))
+
+
+@dataclass
+class EndEffectorMotion:
+    """Pose, twist and classical acceleration of the end-effector frame (world axes, at the ee point)."""
+
+    p: np.ndarray    # (3,) position [m]
+    R: np.ndarray    # (3,3) world ← ee
+    v: np.ndarray    # (3,) [m/s]
+    w: np.ndarray    # (3,) [rad/s]
+    a: np.ndarray    # (3,) [m/s²]
+    al: np.ndarray   # (3,) [rad/s²]
+
+
+def ee_motion(mm, q_seed: np.ndarray, eta: np.ndarray, eta_dot: np.ndarray | None = None) -> EndEffectorMotion:
+    """End-effector motion from (q, η, η̇): v_ee = J η, a_ee = J η̇ + J̇ η (zero η̇ if not given)."""
+    S, sd, _, qp, v = constrained_state(mm, q_seed, eta)
+    a = sd if eta_dot is None else S @ eta_dot + sd   # d/dt (S η) = S η̇ + Ṡ η
+    model, data = mm.model, mm.data
+    pin.forwardKinematics(model, data, qp, v, a)
+    M = pin.updateFramePlacement(model, data, mm.ee_frame)
+    vel = pin.getFrameVelocity(model, data, mm.ee_frame, LWA)
+    acc = pin.getFrameClassicalAcceleration(model, data, mm.ee_frame, LWA)
+    return EndEffectorMotion(M.translation.copy(), M.rotation.copy(), vel.linear.copy(), vel.angular.copy(),
+                             acc.linear.copy(), acc.angular.copy())

@@ -24,26 +24,28 @@ ORDER = 4
 
 
 def state_derivative(mm, t: float, q: np.ndarray, eta: np.ndarray, inputs: InputFn,
-                     load: LoadFn | None = None) -> tuple[np.ndarray, np.ndarray, float]:
-    """(q̇_seed, η̇, actuator power [W]) at time ``t`` [s] with efforts ``inputs(t, q, η)``."""
+                     load: LoadFn | None = None, free: slice | None = None
+                     ) -> tuple[np.ndarray, np.ndarray, float]:
+    """(q̇_seed, η̇, actuator power [W]) at time ``t`` [s] with efforts ``inputs(t, q, η)``;
+    ``free`` locks the other reduced speeds (:func:`mm_dynamics.dynamics.forward_dynamics`)."""
     u = inputs(t, q, eta)
     w = load(t, q, eta) if load is not None else None
-    qd, ed = forward_dynamics(mm, q, eta, u, w)
+    qd, ed = forward_dynamics(mm, q, eta, u, w, free)
     return qd, ed, actuator_power(mm, u, qd)
 
 
 def rk4_step(mm, t: float, q: np.ndarray, eta: np.ndarray, dt: float, inputs: InputFn,
-             load: LoadFn | None = None) -> tuple[np.ndarray, np.ndarray, float]:
+             load: LoadFn | None = None, free: slice | None = None) -> tuple[np.ndarray, np.ndarray, float]:
     """One classical RK4 step of length ``dt`` [s].
 
     Returns the new (q_seed, η) and the actuator work done during the step [J],
     integrated with the same RK4 weights (4th order).
     """
     h2 = 0.5 * dt
-    kq1, ke1, p1 = state_derivative(mm, t, q, eta, inputs, load)
-    kq2, ke2, p2 = state_derivative(mm, t + h2, q + h2 * kq1, eta + h2 * ke1, inputs, load)
-    kq3, ke3, p3 = state_derivative(mm, t + h2, q + h2 * kq2, eta + h2 * ke2, inputs, load)
-    kq4, ke4, p4 = state_derivative(mm, t + dt, q + dt * kq3, eta + dt * ke3, inputs, load)
+    kq1, ke1, p1 = state_derivative(mm, t, q, eta, inputs, load, free)
+    kq2, ke2, p2 = state_derivative(mm, t + h2, q + h2 * kq1, eta + h2 * ke1, inputs, load, free)
+    kq3, ke3, p3 = state_derivative(mm, t + h2, q + h2 * kq2, eta + h2 * ke2, inputs, load, free)
+    kq4, ke4, p4 = state_derivative(mm, t + dt, q + dt * kq3, eta + dt * ke3, inputs, load, free)
     s = dt / 6.0
     return (q + s * (kq1 + 2.0 * kq2 + 2.0 * kq3 + kq4), eta + s * (ke1 + 2.0 * ke2 + 2.0 * ke3 + ke4),
             s * (p1 + 2.0 * p2 + 2.0 * p3 + p4))

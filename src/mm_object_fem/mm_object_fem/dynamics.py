@@ -16,6 +16,16 @@ Grasps: grasped nodes follow the end-effector frame rigidly (prescribed motion).
 equations give the reaction = the wrench the grasp exerts on the object, returned per grasp
 as [force; moment about the grasp point] in world axes.
 
+Attached grasps (``step(..., attached=…)``, the object side of the co-simulation): instead of being
+prescribed, each grasp frame is a body with the robot's operational-space inertia Λ_k and force
+F_k − μ_k − ν_k (held over the step).  It moves with a constant acceleration ā_k over the step — exactly
+how the robot integrates under a load held over the step, so the object's grasp frames and the
+robots' end effectors stay together — and its equation Λ_k ā_k − (F_k − μ_k − ν_k) + G_k = 0 (G_k the
+α-weighted grasp wrench on the object) joins the object's residual — the augmented object of seed 001 eq. (23) with the
+full FE object in place of its condensed M0, C0, K0.  Newton eliminates the grasp unknowns by a Schur
+complement on the (6m) grasp coordinates: S = Tᵀ A'_GG T + Λ − Tᵀ A_Gf A_ff⁻¹ A'_fG T, with A the
+Newton matrix, A' its grasp columns for the constant-acceleration motion and T the rigid grasp maps.
+
 Factorization reuse: the Newton matrix (1−α_m)M + (1−α_f)(γhC + βh²K) is factorized once and
 reused while Newton converges within ``reuse_iterations``; otherwise it is rebuilt from the
 current tangent (a deterministic rule: same inputs, same sequence of factorizations).
@@ -32,6 +42,16 @@ import scipy.sparse.linalg as spla
 
 from .grasp import grasp_dofs, skew
 from .model import GRAVITY, FEObject
+
+
+def _block_diag(blocks: list[np.ndarray]) -> np.ndarray:
+    n = sum(b.shape[0] for b in blocks)
+    out = np.zeros((n, n))
+    i = 0
+    for b in blocks:
+        out[i:i + b.shape[0], i:i + b.shape[0]] = b
+        i += b.shape[0]
+    return out
 
 
 def rotation_exp(theta: np.ndarray) -> np.ndarray:
@@ -76,6 +96,20 @@ class ObjectState:
     g: np.ndarray | None = None   # residual forces f_el + f_d − f_ext at this state (ndof,)
     a_prev: np.ndarray | None = None  # packed accelerations of the previous step (Newton predictor)
     inertia: np.ndarray | None = None  # M a (+ J_w α + ω × J_w ω) at this state (ndof,)
+    frames: dict[str, GraspMotion] | None = None  # motion of each grasped frame at this state
+
+
+@dataclass(frozen=True)
+class GraspImpedance:
+    """What a robot holding a grasp contributes to the step (its operational-space model, eq. 21).
+
+    The grasp frame is the robot's end effector with Λ a + μ + ν = F + W (W: wrench of the object on
+    the end effector, world axes, at the grasp point).  ``Lambda`` (6,6) [kg, kg m²] and
+    ``force`` = F − μ − ν (6,) [N, N m] are held over the step.
+    """
+
+    Lambda: np.ndarray
+    force: np.ndarray
 
 
 @dataclass
@@ -132,11 +166,12 @@ class GeneralizedAlpha:
         self.mat = obj.spec.material
         self._lu = None
         self._stale = False
+        self._A = None
+        self._schur = None
         self.factorizations = 0
         n = obj.n_nodes
         self.tdofs = obj.translation_dofs().ravel()
         self.rdofs = (np.arange(n)[:, None] * d + 3 + np.arange(3)[None, :]).ravel() if d == 6 else None
-        self._grasp_spec = {g.name: g for g in obj.spec.grasps}
         # round-off floor of the residual: forces come from positions, so |δf| ~ ε K |x|
         extent = max(float(np.abs(obj.nodes0).max()), 1.0)
         self.force_floor = 256 * np.finfo(float).eps * float(np.abs(obj.group.stiffness_matrix().diagonal()).max()) * extent
@@ -173,7 +208,7 @@ class GeneralizedAlpha:
         """Set positions/velocities/accelerations (and orientations) of grasped nodes from their frames."""
         for name in self.grasped:
             gm = motions[name]
-            P0 = np.asarray(self._grasp_spec[name].point)
+            P0 = self.obj.grasp_points[name]
             idx = self.obj.grasp_nodes[name]
             r = (self.obj.nodes0[idx] - P0) @ gm.Rg.T
             wr = r @ skew(gm.w).T  # ω × r for every row (np.cross is slow on small arrays)
@@ -189,14 +224,57 @@ class GeneralizedAlpha:
         """LU of the Newton matrix (1−α_m)M(+J_w) + (1−α_f)(γhC + βh²K) on the free DOFs."""
         h = self.dt
         A = (1 - self.am) * self.M_lin + (1 - self.af) * (self.gamma * h * fi.C + self.beta * h * h * fi.K)
+        # columns of the grasped DOFs for attached grasps, which move with constant acceleration over the
+        # step (x₁ = x₀ + h v₀ + ½h² ā, v₁ = v₀ + h ā): ∂r/∂ā = (1−α_m)M + (1−α_f)(hC + ½h²K)
+        A_att = (1 - self.am) * self.M_lin + (1 - self.af) * (h * fi.C + 0.5 * h * h * fi.K)
         if self.d == 6:
             Jw = np.einsum("nij,njk,nlk->nil", s.R, self.J_body, s.R)
             blk = self.rdofs.reshape(-1, 3)
             rows = np.repeat(blk, 3, axis=1).ravel()
             cols = np.tile(blk, (1, 3)).ravel()
-            A = A + sp.csr_matrix(((1 - self.am) * Jw.ravel(), (rows, cols)), shape=A.shape)
-        self._lu = spla.splu(A.tocsr()[self.free][:, self.free].tocsc())
+            Jw_mat = sp.csr_matrix(((1 - self.am) * Jw.ravel(), (rows, cols)), shape=A.shape)
+            A = A + Jw_mat
+            A_att = A_att + Jw_mat
+        A = A.tocsr()
+        self._lu = spla.splu(A[self.free][:, self.free].tocsc())
+        self._A = A
+        self._A_att = A_att.tocsc()[:, self.fixed].tocsr()
+        self._schur = None  # grasp Schur complement, rebuilt on demand for the new factorization
         self.factorizations += 1
+
+    def _grasp_map(self, s: ObjectState) -> np.ndarray:
+        """T (n_fixed, 6m): grasped-node DOF increments per grasp-frame increment [δp; δθ], current geometry."""
+        d = self.d
+        T = np.zeros((self.fixed.size, 6 * len(self.grasped)))
+        pos = {dof: i for i, dof in enumerate(self.fixed)}
+        for k, (name, dofs) in enumerate(zip(self.grasped, self._grasp_dof_sets)):
+            nodes = self.obj.grasp_nodes[name]
+            r = s.x[nodes] - s.frames[name].p
+            for j in range(nodes.size):
+                row = pos[dofs[j * d]]
+                T[row:row + 3, 6 * k:6 * k + 3] = np.eye(3)
+                T[row:row + 3, 6 * k + 3:6 * k + 6] = -skew(r[j])
+                if d == 6:
+                    T[row + 3:row + 6, 6 * k + 3:6 * k + 6] = np.eye(3)
+        return T
+
+    def grasp_schur(self, s: ObjectState) -> tuple[np.ndarray, np.ndarray]:
+        """(S_obj (6m,6m), X (n_free,6m)): the object's dynamic stiffness at the grasp coordinates for grasp
+        frames moving with constant acceleration over the step, S_obj = Tᵀ(A'_GG − A_Gf A_ff⁻¹ A'_fG)T
+        (A' = the grasp columns of the Newton matrix for that motion), and X = A_ff⁻¹ A'_fG T."""
+        if self._A is None:
+            _, fi = self._forces(s, self.f_gravity, tangent=True)
+            self._factorize(s, fi)
+        if self._schur is None:
+            T = self._grasp_map(s)
+            A = self._A
+            AfG = self._A_att[self.free]
+            X = self._lu.solve(np.asarray((AfG @ T)))
+            AGG = self._A_att[self.fixed]
+            AGf = A[self.fixed][:, self.free]
+            S = T.T @ (AGG @ T) - T.T @ np.asarray(AGf @ X)
+            self._schur = (S, X, T)
+        return self._schur[0], self._schur[1]
 
     # ---------------------------------------------------------------- public API
     def initial_state(self, x: np.ndarray | None = None, v: np.ndarray | None = None,
@@ -225,15 +303,22 @@ class GeneralizedAlpha:
         return s
 
     def step(self, s: ObjectState, grasps: GraspFn | None = None,
-             f_ext: Callable[[float], np.ndarray] | None = None) -> tuple[ObjectState, StepInfo]:
+             f_ext: Callable[[float], np.ndarray] | None = None,
+             attached: dict[str, GraspImpedance] | None = None) -> tuple[ObjectState, StepInfo]:
         """Advance one step of ``dt``.
 
         Parameters
         ----------
-        grasps : t -> {name: GraspMotion} for every grasp in ``grasped`` (evaluated at t + dt).
+        grasps : t -> {name: GraspMotion} for every grasp in ``grasped`` (evaluated at t + dt): prescribed
+            grasp motion.
         f_ext : optional t -> (ndof,) extra external load (added to gravity) [N, N m].
+        attached : instead of ``grasps``, {name: GraspImpedance} for every grasp in ``grasped``: the grasp
+            frames move with the robots' operational-space models (module docstring); needs ``s.frames``.
+
+        ``info.grasp_wrenches`` holds, per grasp, the α-weighted wrench the grasp exerts on the object
+        [force; moment about the grasp point] (world axes) — minus the load the robot feels over the step.
         """
-        h, am, af, gam, bet = self.dt, self.am, self.af, self.gamma, self.beta
+        h, am, af = self.dt, self.am, self.af
         t1 = s.t + h
         fext1 = self.f_gravity + (f_ext(t1) if f_ext is not None else 0.0)
         # Newton start: a_{n+1} extrapolated from a_n and a_{n−1} (a_n on the first step); the
@@ -243,16 +328,29 @@ class GeneralizedAlpha:
         a_now = a_vec.copy()
         if s.a_prev is not None:  # linear extrapolation of the acceleration: a better Newton start
             a_vec = 2.0 * a_vec - s.a_prev
-        motions = grasps(t1) if self.grasped else {}
+        m = len(self.grasped)
+        if attached is not None:
+            if s.frames is None:
+                raise ValueError("attached grasps need the grasp frames in the state (ObjectState.frames)")
+            a_g = np.array([np.concatenate([s.frames[n].a, s.frames[n].al]) for n in self.grasped])
+            Lam = [np.asarray(attached[n].Lambda, float) for n in self.grasped]
+            force = np.array([attached[n].force for n in self.grasped], float)
+            motions = self._frames_constant_acceleration(s.frames, a_g)
+        else:
+            motions = grasps(t1) if self.grasped else {}
         refact = False
         it = 0
         g_old = s.g
         inertia_old = s.inertia if s.inertia is not None else self._inertia(s)
         scale = max(np.abs(fext1).max(), np.abs(inertia_old).max(), 1e-12)
+        if attached is not None:
+            scale = max(scale, np.abs(force).max())
+        wrenches = np.zeros((m, 6))
         for it in range(1, self.max_iter + 1):
             self._update_kinematics(s, new, a_vec)
             if self.grasped:
                 self._apply_grasps(new, motions)
+                new.frames = motions
                 a_vec = self._pack(new.a, new.al)
             # refresh the factorization on first use, after a slow previous step, and every
             # ``reuse`` iterations of a step that does not converge on the current one
@@ -261,33 +359,114 @@ class GeneralizedAlpha:
             inertia_new = self._inertia(new)
             r = (1 - am) * inertia_new + am * inertia_old + (1 - af) * g1 + af * g_old
             rf = r[self.free]
-            if np.abs(rf).max() <= max(self.tol * scale, self.force_floor):
+            for k in range(m):
+                wrenches[k] = self._grasp_wrench(new, r, k, motions[self.grasped[k]].p)
+            res = np.abs(rf).max() if rf.size else 0.0
+            if attached is not None:
+                rg = np.array([Lam[k] @ a_g[k] - force[k] + wrenches[k] for k in range(m)])
+                res = max(res, np.abs(rg).max())
+            if res <= max(self.tol * scale, self.force_floor):
                 break
             if refresh:
                 self._factorize(new, fi)
                 refact = True
-            a_vec[self.free] -= self._lu.solve(rf)
+            if attached is None:
+                a_vec[self.free] -= self._lu.solve(rf)
+            else:
+                S_obj, X = self.grasp_schur(new)
+                T = self._schur[2]
+                S = S_obj + _block_diag(Lam)
+                y = self._lu.solve(rf)
+                AGf = self._A[self.fixed][:, self.free]
+                d_g = np.linalg.solve(S, rg.ravel() - T.T @ (AGf @ y))
+                a_vec[self.free] -= y - X @ d_g
+                a_g = a_g - d_g.reshape(m, 6)
+                motions = self._frames_constant_acceleration(s.frames, a_g)
             new.a, new.al = self._unpack(a_vec)
         else:
             raise FloatingPointError(f"generalized-α Newton did not converge in {self.max_iter} iterations "
-                                     f"at t={t1:.4f} s (residual {np.abs(rf).max():.3e})")
+                                     f"at t={t1:.4f} s (residual {res:.3e})")
         new.g = g1
         new.inertia = inertia_new
         new.a_prev = a_now
         self._stale = it > self.reuse  # slow convergence: refresh the factorization next step
         info = StepInfo(it, refact)
-        if self.grasped:
-            # the residual on the grasped DOFs is what the grasps must exert on the object
-            for name, idx in zip(self.grasped, self._grasp_dof_sets):
-                f_nodes = r[idx].reshape(-1, self.d)
-                pts = new.x[self.obj.grasp_nodes[name]]
-                p = motions[name].p
-                force = f_nodes[:, :3].sum(axis=0)
-                moment = np.cross(pts - p, f_nodes[:, :3]).sum(axis=0)
-                if self.d == 6:
-                    moment += f_nodes[:, 3:].sum(axis=0)
-                info.grasp_wrenches[name] = np.concatenate([force, moment])
+        for k, name in enumerate(self.grasped):
+            info.grasp_wrenches[name] = wrenches[k].copy()
         return new, info
+
+    def _grasp_wrench(self, s: ObjectState, r: np.ndarray, k: int, p: np.ndarray) -> np.ndarray:
+        """Wrench [force; moment about p] of the residual on grasp k's nodes: what the grasp exerts."""
+        f_nodes = r[self._grasp_dof_sets[k]].reshape(-1, self.d)
+        pts = s.x[self.obj.grasp_nodes[self.grasped[k]]]
+        force = f_nodes[:, :3].sum(axis=0)
+        moment = np.cross(pts - p, f_nodes[:, :3]).sum(axis=0)
+        if self.d == 6:
+            moment += f_nodes[:, 3:].sum(axis=0)
+        return np.concatenate([force, moment])
+
+    def _frames_constant_acceleration(self, frames: dict[str, GraspMotion], a_g: np.ndarray
+                                      ) -> dict[str, GraspMotion]:
+        """Grasp-frame motions at t_{n+1} for a constant acceleration a_g (m, 6) over the step — how the
+        robot integrates under a load held over the step: p₁ = p₀ + h v₀ + ½h² a, v₁ = v₀ + h a,
+        R₁ = exp([h ω₀ + ½h² α]×) R₀, ω₁ = ω₀ + h α."""
+        h = self.dt
+        out = {}
+        for k, name in enumerate(self.grasped):
+            f = frames[name]
+            a, al = a_g[k, :3].copy(), a_g[k, 3:].copy()
+            out[name] = GraspMotion(f.p + h * f.v + 0.5 * h * h * a, rotation_exp(h * f.w + 0.5 * h * h * al) @ f.Rg,
+                                    f.v + h * a, f.w + h * al, a, al)
+        return out
+
+    def resync_grasps(self, s: ObjectState, frames: dict[str, GraspMotion]) -> ObjectState:
+        """State ``s`` with the grasp frames (and their nodes) moved to ``frames`` (pose and twist; the
+        accelerations are kept): the co-simulation's object side re-aligns with the reported end-effector
+        motion each macro step.  The residual forces of the new state are re-evaluated."""
+        new = replace(s, x=s.x.copy(), v=s.v.copy(), a=s.a.copy(),
+                      R=None if s.R is None else s.R.copy(), w=None if s.w is None else s.w.copy(),
+                      al=None if s.al is None else s.al.copy())
+        new.frames = {n: GraspMotion(frames[n].p, frames[n].Rg, frames[n].v, frames[n].w,
+                                     s.frames[n].a, s.frames[n].al) for n in self.grasped}
+        self._apply_grasps(new, new.frames)
+        new.g, _ = self._forces(new, self.f_gravity)
+        new.inertia = self._inertia(new)
+        return new
+
+    def static_state(self, frames: dict[str, GraspMotion], t: float = 0.0, tol: float = 1e-10,
+                     max_iter: int = 50) -> tuple[ObjectState, dict[str, np.ndarray]]:
+        """Static equilibrium f_el(x) = f_gravity with the grasps held at ``frames`` (at rest): Newton on
+        the free DOFs with the consistent tangent.  Returns the state at rest (zero accelerations) and the
+        wrench each grasp exerts on the object [force; moment about the grasp point] (world axes)."""
+        obj = self.obj
+        n = obj.n_nodes
+        s = ObjectState(t, obj.nodes0.copy(), np.zeros((n, 3)), np.zeros((n, 3)))
+        if self.d == 6:
+            s.R = np.tile(np.eye(3), (n, 1, 1))
+            s.w = np.zeros((n, 3))
+            s.al = np.zeros((n, 3))
+        rest = {k: GraspMotion(f.p, f.Rg, np.zeros(3), np.zeros(3), np.zeros(3), np.zeros(3))
+                for k, f in frames.items()}
+        self._apply_grasps(s, rest)
+        s.frames = rest
+        scale = max(np.abs(self.f_gravity).max(), 1e-12)
+        for _ in range(max_iter):
+            g, fi = self._forces(s, self.f_gravity, tangent=True)
+            if np.abs(g[self.free]).max() <= max(tol * scale, self.force_floor):
+                break
+            K = fi.K.tocsr()[self.free][:, self.free].tocsc()
+            du = np.zeros(obj.ndof)
+            du[self.free] = -spla.spsolve(K, g[self.free])
+            lin, ang = self._unpack(du)
+            s.x = s.x + lin
+            if self.d == 6:
+                s.R = np.einsum("nij,njk->nik", rotation_exp(ang), s.R)
+        else:
+            raise FloatingPointError(f"static equilibrium of {obj.spec.name!r} not found in {max_iter} Newton "
+                                     f"iterations (residual {np.abs(g[self.free]).max():.3e} N)")
+        s.g = g
+        s.inertia = np.zeros(obj.ndof)
+        return s, {name: self._grasp_wrench(s, g, k, rest[name].p) for k, name in enumerate(self.grasped)}
 
     def _update_kinematics(self, s: ObjectState, new: ObjectState, a_vec: np.ndarray) -> None:
         """Newmark updates of positions/velocities (and rotations) from a_{n+1}."""

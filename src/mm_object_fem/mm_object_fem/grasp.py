@@ -39,10 +39,9 @@ def grasp_dofs(obj: FEObject, name: str) -> np.ndarray:
 def grasp_transform(obj: FEObject, name: str, x: np.ndarray | None = None) -> np.ndarray:
     """T (n_grasp_dofs, 6) with δu_G = T [δp; δθ] about positions ``x`` (default: reference)."""
     x = obj.nodes0 if x is None else x
-    spec = {g.name: g for g in obj.spec.grasps}[name]
     nodes = obj.grasp_nodes[name]
     d = obj.dofs_per_node
-    P = np.asarray(spec.point, float)
+    P = obj.grasp_points[name]
     T = np.zeros((nodes.size * d, 6))
     for k, i in enumerate(nodes):
         T[k * d:k * d + 3, :3] = np.eye(3)

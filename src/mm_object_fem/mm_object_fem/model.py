@@ -1,7 +1,9 @@
 """The deformable object: mesh + element group + mass + gravity + grasp regions (seed 001 §3, eq. 22).
 
 The object frame ``object`` is the mesh's own frame (generated meshes are centered on the
-origin with their long axis along the configured axis).  M0 = Σ Mᵉ (Mᵉ = ∫ρNᵀN dV),
+origin with their long axis along the configured axis).  ``build_object(spec, pose)`` places the
+object in ``world``: the reference nodes, grasp points and the beams' section "up" direction are
+mapped by the pose (R, p), so every later quantity (M0, K0, grasp wrenches) is in world axes.  M0 = Σ Mᵉ (Mᵉ = ∫ρNᵀN dV),
 K0 = Σ Kᵉ (Kᵉ = ∫BᵀEB dV) are assembled by the element group; the seed's damping
 Cᵉ = ∫μNᵀN dV is the mass-proportional part α M of the Rayleigh damping α M + β K, applied
 to the deformation rate only (elements/base.py).
@@ -66,6 +68,8 @@ class FEObject:
     group: object             # ElementGroup
     M: sp.csr_matrix          # (ndof, ndof) mass matrix [kg, kg m²]
     grasp_nodes: dict[str, np.ndarray]
+    grasp_points: dict[str, np.ndarray]   # grasp point of each region, same frame as nodes0 [m]
+    pose: tuple[np.ndarray, np.ndarray] = (np.eye(3), np.zeros(3))  # world ← object (R, p) of nodes0
 
     @property
     def dofs_per_node(self) -> int:
@@ -108,6 +112,7 @@ class FEObject:
 
 
 def _select_grasps(spec: ObjectSpec, nodes: np.ndarray) -> dict[str, np.ndarray]:
+    """Grasp node sets, selected in the object frame."""
     out = {}
     for i, g in enumerate(spec.grasps):
         dist = np.linalg.norm(nodes - np.asarray(g.point), axis=1)
@@ -120,18 +125,26 @@ def _select_grasps(spec: ObjectSpec, nodes: np.ndarray) -> dict[str, np.ndarray]
     return out
 
 
-def build_object(spec: ObjectSpec) -> FEObject:
-    """Mesh, element group and mass matrix for ``spec``; bad meshes raise ConfigError naming the item."""
+def build_object(spec: ObjectSpec, pose: tuple[np.ndarray, np.ndarray] | None = None) -> FEObject:
+    """Mesh, element group and mass matrix for ``spec``; bad meshes raise ConfigError naming the item.
+
+    pose : optional (R (3,3), p (3,)) world ← object placement of the reference configuration [m];
+        default: object frame = world.
+    """
     from .meshes import check_connected
 
     mat = spec.material
+    R, p = (np.eye(3), np.zeros(3)) if pose is None else (np.asarray(pose[0], float), np.asarray(pose[1], float))
     try:
-        nodes, cells, kind = _build_mesh(spec)
-        check_connected(len(nodes), cells)
+        nodes_obj, cells, kind = _build_mesh(spec)
+        check_connected(len(nodes_obj), cells)
+        grasp_nodes = _select_grasps(spec, nodes_obj)
+        nodes = nodes_obj @ R.T + p
         if kind == "beam":
             from .elements.beam import CorotationalBeams
 
-            group = CorotationalBeams(nodes, cells, _section(spec), mat.young, mat.poisson, mat.density)
+            group = CorotationalBeams(nodes, cells, _section(spec), mat.young, mat.poisson, mat.density,
+                                      up=R @ np.array([0.0, 0.0, 1.0]))
         else:
             from .elements.tet import CorotationalTets
 
@@ -141,9 +154,34 @@ def build_object(spec: ObjectSpec) -> FEObject:
             raise
         raise ConfigError(spec.source, "mesh", str(exc)) from None
     M = group.mass_matrix(lumped=spec.lumped_mass).tocsr()
-    return FEObject(spec, nodes, cells, kind, group, M, _select_grasps(spec, nodes))
+    points = {g.name: R @ np.asarray(g.point, float) + p for g in spec.grasps}
+    return FEObject(spec, nodes, cells, kind, group, M, grasp_nodes, points, (R, p))
 
 
 def load_object(path: Path | str) -> FEObject:
     """Load an object file and build it."""
     return build_object(load_object_spec(path))
+
+
+def object_pose(obj: FEObject, x: np.ndarray, R_nodes: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray]:
+    """Pose of the object in the deformed configuration x (N,3): (p (3,), R (3,3), world ← reference).
+
+    p is the mass center (the translational mass of M is exact for linear fields) and R the best-fit
+    rotation of the nodes about it relative to the reference (mass-weighted Kabsch / polar
+    decomposition), so a rigid motion of the reference gives back exactly that motion.  For frame
+    elements pass the nodal rotations ``R_nodes``: they fix the rotation about a straight beam's axis
+    (weighted by the mean squared node distance, so positions and rotations count alike).
+    """
+    Mt = obj.M[obj.translation_dofs().ravel()][:, obj.translation_dofs().ravel()]
+    w = np.asarray(Mt.sum(axis=1)).reshape(-1, 3)[:, 0]  # row sums: lumped nodal masses
+    w = w / w.sum()
+    c0 = w @ obj.nodes0
+    c = w @ x
+    H = ((obj.nodes0 - c0) * w[:, None]).T @ (x - c)
+    if R_nodes is not None:
+        ell2 = float(w @ ((obj.nodes0 - c0) ** 2).sum(axis=1))
+        H = H + ell2 * np.einsum("n,nji->ij", w, R_nodes)
+    U, _, Vt = np.linalg.svd(H)
+    D = np.diag([1.0, 1.0, np.sign(np.linalg.det(Vt.T @ U.T))])
+    R = Vt.T @ D @ U.T
+    return c, R

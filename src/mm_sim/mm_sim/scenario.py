@@ -1,15 +1,21 @@
-"""Scenario YAML: one description for the in-process run (and, later, the node graph).
+"""Scenario YAML: one description for the in-process run and the node graph.
 
-Schema (version 1; later issues add ``object``, ``controller`` and ``task`` sections,
-files without them stay valid)::
+Schema (version 2; files without ``object`` — the Example 1 ones — stay valid)::
 
-    scenario: example1_circle        # name
+    scenario: two_mm_beam            # name
     description: free text           # optional
-    duration: 60.0                   # [s] default run length (``--duration`` overrides)
+    duration: 5.0                    # [s] default run length (``--duration`` overrides)
     rates:
-      physics_dt: 0.001              # [s] integrator step (RK4)
+      physics_dt: 0.001              # [s] robot integrator step (RK4)
       substeps: 1                    # RK4 substeps per physics step
+      macro_step: 0.005              # [s] robot–object exchange step (team scenarios); multiple of physics_dt
+      control_hz: 200                # [Hz] control rate (team scenarios); 1/control_hz multiple of macro_step
       publish_hz: 100                # [Hz] state publishing / recording rate (sim time)
+    object:                          # optional: the carried deformable object
+      file: ../objects/polymer_beam.yaml
+      pose: {xyz: [0.8, 0.0, 0.9], rpy: [0.0, 0.0, 1.5708]}   # world ← object [m, rad]
+    coupling: cosim                  # in-process scheme: cosim (default) | monolithic | bare
+    task: {type: hold}               # or {type: lift, height: 0.1, start: 0.5, duration: 2.0}  [m, s, s]
     robots:
       - name: mm1                    # ROS namespace /mm1
         robot: ../robots/example1_tricycle.yaml   # relative to this file
@@ -18,17 +24,25 @@ files without them stay valid)::
           y: 0.0                     # [m]
           yaw: 0.0                   # [rad]
           steering: {phi: 0.0}       # group angles [rad]
-          arm: [..]                  # joint angles [rad] (default: robot file's arm.initial)
-        control:                     # low-level actuator law (this issue)
-          type: drive_steer_pd
+          arm: [..]                  # joint angles [rad] (default: robot file's arm.initial; with a
+                                     # grasp: the inverse-kinematics seed)
+        grasp:                       # team scenarios: which object region this robot holds
+          region: left               # grasp region name of the object file
+          rpy: [3.1416, 0.0, 0.0]    # end-effector orientation in world [rad] (default: tool z down,
+                                     # tool x along the platform heading)
+        control:                     # actuator law
+          type: drive_steer_pd       # Example 1 law (below), or ``hold`` (team scenarios):
           drive_torque: {front: 0.1}                 # [N m] constant, per driven wheel
           steer:                                     # per steering group
             phi: {kp: 0.1, kd: 0.01,                 # [N m/rad], [N m s/rad]
                   reference: {type: constant, value: 0.5236}}   # or type: sine, amplitude, omega, offset
           arm: {type: hold, kp: 400.0, kd: 40.0}     # optional: joint PD + gravity compensation
+        # control: {type: hold, kp: 3000.0, kd: 150.0}   braked platform, arm PD + gravity + load
+        #                                                 compensation ([N m/rad], [N m s/rad])
 
 Controller law for ``drive_steer_pd`` (seed 001 Example 1):
 τ_d = drive_torque,  τ_s = −kp (φ − φ_ref(t)) − kd φ̇.
+Controller law for ``hold``: see ``mm_controller.low_level.ArmHold``.
 """
 
 from __future__ import annotations
@@ -69,16 +83,49 @@ class SteerGains:
 
 @dataclass(frozen=True)
 class ArmHold:
-    kp: float
-    kd: float
+    kp: float | tuple[float, ...]    # [N m/rad], scalar or one per arm joint
+    kd: float | tuple[float, ...]    # [N m s/rad]
+
+
+def _gains(r: Reader, name: str, spec: RobotSpec) -> float | tuple[float, ...]:
+    """A non-negative gain, scalar or one per arm joint."""
+    raw = r.raw(name)
+    if isinstance(raw, list):
+        n = len(raw)
+        vals = r.vector(name, n)
+        if any(v < 0 for v in vals):
+            raise r.error(name, f"gains must be non-negative, got {list(vals)}")
+        return vals
+    return r.number(name, nonnegative=True)
 
 
 @dataclass(frozen=True)
 class ControlSpec:
-    kind: str
-    drive_torque: dict[str, float]
-    steer: dict[str, SteerGains]
-    arm: ArmHold | None = None
+    kind: str                        # "drive_steer_pd" | "hold"
+    drive_torque: dict[str, float] = field(default_factory=dict)
+    steer: dict[str, SteerGains] = field(default_factory=dict)
+    arm: ArmHold | None = None       # drive_steer_pd: optional arm hold; hold: the arm gains
+
+
+@dataclass(frozen=True)
+class GraspEntry:
+    region: str
+    rpy: tuple[float, float, float] | None  # world orientation of the end effector [rad]
+
+
+@dataclass(frozen=True)
+class ObjectEntry:
+    path: Path
+    xyz: tuple[float, float, float]
+    rpy: tuple[float, float, float]
+
+
+@dataclass(frozen=True)
+class Task:
+    kind: str = "hold"               # "hold" | "lift"
+    height: float = 0.0              # [m] lift height of every grasp (world z)
+    start: float = 0.0               # [s]
+    duration: float = 1.0            # [s] of the (quintic) lift profile
 
 
 @dataclass(frozen=True)
@@ -96,6 +143,8 @@ class RobotEntry:
     spec: RobotSpec
     initial: InitialState
     control: ControlSpec
+    grasp: GraspEntry | None = None
+    index: int = 0                   # position in the scenario's robots list
 
 
 @dataclass(frozen=True)
@@ -107,6 +156,11 @@ class Scenario:
     substeps: int
     publish_hz: float
     robots: tuple[RobotEntry, ...]
+    macro_step: float = 0.0          # [s] (team scenarios)
+    control_hz: float = 0.0          # [Hz] (team scenarios)
+    object: ObjectEntry | None = None
+    coupling: str = "cosim"
+    task: Task = Task()
 
 
 def _reference(r: Reader) -> Reference:
@@ -121,7 +175,13 @@ def _reference(r: Reader) -> Reference:
 
 
 def _control(r: Reader, spec: RobotSpec) -> ControlSpec:
-    kind = r.string("type", choices=("drive_steer_pd",))
+    kind = r.string("type", choices=("drive_steer_pd", "hold"))
+    if kind == "hold":
+        if spec.arm is None:
+            raise r.error("type", "hold needs a robot with an arm")
+        arm = ArmHold(_gains(r, "kp", spec), _gains(r, "kd", spec))
+        r.finish()
+        return ControlSpec(kind, arm=arm)
     wheel_names = {w.name: w for w in spec.wheels}
     drive = {}
     d = r.child("drive_torque", {})
@@ -175,6 +235,47 @@ def _initial(r: Reader | None, spec: RobotSpec) -> InitialState:
     return init
 
 
+def _multiple(a: float, b: float) -> bool:
+    """Is a an integer multiple (≥ 1) of b?"""
+    n = round(a / b)
+    return n >= 1 and abs(n * b - a) <= 1e-9 * a
+
+
+def _grasp(r: Reader | None) -> GraspEntry | None:
+    if r is None:
+        return None
+    g = GraspEntry(r.string("region"), r.vector("rpy", 3) if r.has("rpy") else None)
+    r.finish()
+    return g
+
+
+def _object(r: Reader | None, base: Path) -> ObjectEntry | None:
+    if r is None:
+        return None
+    path = (base / r.string("file")).resolve()
+    if not path.is_file():
+        raise r.error("file", f"object file not found: {path}")
+    pose = r.child("pose", {})
+    xyz = pose.vector("xyz", 3, (0.0, 0.0, 0.0))
+    rpy = pose.vector("rpy", 3, (0.0, 0.0, 0.0))
+    pose.finish()
+    r.finish()
+    return ObjectEntry(path, xyz, rpy)
+
+
+def _task(r: Reader | None) -> Task:
+    if r is None:
+        return Task()
+    kind = r.string("type", "hold", choices=("hold", "lift"))
+    if kind == "hold":
+        r.finish()
+        return Task()
+    t = Task("lift", r.number("height"), r.number("start", 0.0, nonnegative=True),
+             r.number("duration", positive=True))
+    r.finish()
+    return t
+
+
 def load_scenario(path: Path | str) -> Scenario:
     """Read and validate a scenario file; errors name the file and key."""
     path = Path(path)
@@ -188,25 +289,64 @@ def load_scenario(path: Path | str) -> Scenario:
     if isinstance(sub, bool) or not isinstance(sub, int) or sub < 1:
         raise rates.error("substeps", f"expected a positive integer, got {sub!r}")
     hz = rates.number("publish_hz", 100.0, positive=True)
+    obj = _object(r.child("object", None), path.parent)
+    if obj is not None:
+        macro = rates.number("macro_step", 0.005, positive=True)
+        control_hz = rates.number("control_hz", 200.0, positive=True)
+        if not _multiple(macro, dt):
+            raise rates.error("macro_step", f"{macro} s is not a multiple of physics_dt={dt} s")
+        if not _multiple(1.0 / control_hz, macro):
+            raise rates.error("control_hz", f"the control period 1/{control_hz:g} s is not a multiple of "
+                                            f"macro_step={macro} s")
+        if not _multiple(1.0 / hz, macro):
+            raise rates.error("publish_hz", f"1/publish_hz is not a multiple of macro_step={macro} s")
+    else:
+        macro = control_hz = 0.0
+        if not _multiple(1.0 / hz, dt):
+            raise rates.error("publish_hz", f"1/publish_hz must be a multiple of physics_dt={dt}")
     rates.finish()
-    if abs(round(1.0 / (hz * dt)) * hz * dt - 1.0) > 1e-9:
-        raise ConfigError(str(path), "rates.publish_hz", f"1/publish_hz must be a multiple of physics_dt={dt}")
+    coupling = r.string("coupling", "cosim", choices=("cosim", "monolithic", "bare"))
+    task = _task(r.child("task", None))
     robots = []
-    for rr in r.children("robots"):
+    for i, rr in enumerate(r.children("robots")):
         rname = rr.string("name")
         robot_path = (path.parent / rr.string("robot")).resolve()
         if not robot_path.is_file():
-            raise rr.error("robot", f"file not found: {robot_path}")
+            raise rr.error("robot", f"robot file not found: {robot_path}")
         spec = load_robot_spec(robot_path, rname)
         initial = _initial(rr.child("initial", None), spec)
+        grasp = _grasp(rr.child("grasp", None))
         control = _control(rr.child("control"), spec)
+        if obj is not None and grasp is None:
+            raise rr.error("grasp", "every robot of a scenario with an object needs a grasp")
+        if obj is None and grasp is not None:
+            raise rr.error("grasp", "a grasp needs an object section in the scenario")
+        if grasp is not None and control.kind != "hold":
+            raise rr.error("control.type", "robots holding the object use control type 'hold'")
         rr.finish()
-        robots.append(RobotEntry(rname, spec, initial, control))
+        robots.append(RobotEntry(rname, spec, initial, control, grasp, i))
     names = [e.name for e in robots]
     if len(set(names)) != len(names):
         raise ConfigError(str(path), "robots", "robot names must be unique")
+    if obj is not None:
+        from mm_object_fem.config import load_object_spec
+
+        ospec = load_object_spec(obj.path)
+        regions = [g.name for g in ospec.grasps]
+        used = set()
+        for e in robots:
+            if e.grasp.region not in regions:
+                raise ConfigError(str(path), f"robots[{e.index}].grasp.region",
+                                  f"unknown grasp region {e.grasp.region!r} (object {obj.path.name} has "
+                                  f"{', '.join(regions) or 'none'})")
+            if e.grasp.region in used:
+                raise ConfigError(str(path), f"robots[{e.index}].grasp.region",
+                                  f"region {e.grasp.region!r} is held by two robots")
+            used.add(e.grasp.region)
+    elif task.kind != "hold":
+        raise ConfigError(str(path), "task.type", "a lift task needs an object")
     r.finish()
-    return Scenario(name, str(path), duration, dt, sub, hz, tuple(robots))
+    return Scenario(name, str(path), duration, dt, sub, hz, tuple(robots), macro, control_hz, obj, coupling, task)
 
 
 def initial_state(mm, entry: RobotEntry) -> tuple[np.ndarray, np.ndarray]:

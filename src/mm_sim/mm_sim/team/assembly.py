@@ -1,0 +1,103 @@
+"""Scenario → a ready team simulation starting in static equilibrium.
+
+1. The object is placed at its scenario pose (world), each robot at its initial platform pose.
+2. Each arm is solved (inverse kinematics, platform held) to put its end effector on its grasp point with
+   the grasp orientation; an unreachable grasp is a scenario error naming ``robots[i].grasp``.
+3. The object's static problem is solved with the grasps held at those frames (FE Newton), which gives
+   the deformed shape and every grasp's static wrench G_k.
+4. Each robot's holding controller gets q_ref = its grasp configuration and the load compensation
+   W_k = −G_k: at t = 0 robots and object are at rest in exact equilibrium.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import replace
+
+import numpy as np
+import pinocchio as pin
+
+from mm_controller.low_level import ArmHold
+from mm_dynamics.errors import ConfigError
+from mm_dynamics.inverse_kinematics import UnreachableGrasp, solve_arm_ik
+from mm_dynamics.model import build_mobile_manipulator
+from mm_object_fem.config import load_object_spec
+from mm_object_fem.dynamics import GeneralizedAlpha, GraspMotion
+from mm_object_fem.model import build_object
+
+from ..scenario import Scenario, Task, initial_state
+from .coupled import TeamSimulation
+from .object_side import ObjectSide
+from .robot_side import RobotSide
+
+
+def rpy_matrix(rpy) -> np.ndarray:
+    """world ← frame rotation of roll, pitch, yaw [rad] (R = Rz(yaw) Ry(pitch) Rx(roll), URDF convention)."""
+    return pin.rpy.rpyToMatrix(*[float(a) for a in rpy])
+
+
+def smooth_step(t: float, start: float, duration: float) -> float:
+    """Quintic 0 → 1 over [start, start + duration] with zero end velocity and acceleration."""
+    s = min(max((t - start) / duration, 0.0), 1.0)
+    return s * s * s * (10.0 - 15.0 * s + 6.0 * s * s)
+
+
+class JointProfile:
+    """q_ref(t) = q0 + smooth_step(t) (q1 − q0)."""
+
+    def __init__(self, q0: np.ndarray, q1: np.ndarray, task: Task) -> None:
+        self.q0, self.dq, self.task = q0, q1 - q0, task
+
+    def __call__(self, t: float) -> np.ndarray:
+        if self.task.kind == "hold":
+            return self.q0
+        return self.q0 + smooth_step(t, self.task.start, self.task.duration) * self.dq
+
+
+def build_team(scenario: Scenario, scheme: str | None = None, *, lossless: bool = False,
+               object_tol: float | None = None) -> TeamSimulation:
+    """Team simulation of ``scenario`` (coupling ``scheme`` overrides the scenario's).
+
+    lossless : drop the object's material damping (for energy checks; the scenario's controller gains
+        stay as written).
+    """
+    scheme = scenario.coupling if scheme is None else scheme
+    src = scenario.source
+    oe = scenario.object
+    ospec = load_object_spec(oe.path)
+    if lossless:
+        ospec = replace(ospec, material=replace(ospec.material, alpha=0.0, beta=0.0))
+    obj = build_object(ospec, (rpy_matrix(oe.rpy), np.asarray(oe.xyz, float)))
+    substeps = int(round(scenario.macro_step / scenario.physics_dt)) * scenario.substeps
+    control_every = int(round(1.0 / (scenario.control_hz * scenario.macro_step)))
+    setups = []
+    for e in scenario.robots:
+        mm = build_mobile_manipulator(e.spec)
+        q, eta = initial_state(mm, e)
+        p_grasp = obj.grasp_points[e.grasp.region]
+        R_grasp = (rpy_matrix(e.grasp.rpy) if e.grasp.rpy is not None
+                   else rpy_matrix((math.pi, 0.0, e.initial.yaw)))
+        try:
+            q = solve_arm_ik(mm, q, pin.SE3(R_grasp, p_grasp))
+            q_lift = q
+            if scenario.task.kind == "lift":
+                q_lift = solve_arm_ik(mm, q, pin.SE3(R_grasp, p_grasp + [0.0, 0.0, scenario.task.height]))
+        except UnreachableGrasp as exc:
+            raise ConfigError(src, f"robots[{e.index}].grasp", f"{e.name} cannot reach grasp "
+                              f"{e.grasp.region!r} at {np.round(p_grasp, 4).tolist()} m: {exc}") from None
+        setups.append((e, mm, q, eta, q_lift, R_grasp))
+    regions = tuple(e.grasp.region for e in scenario.robots)
+    tol = object_tol if object_tol is not None else (1e-10 if scheme == "monolithic" else 1e-7)
+    ga = GeneralizedAlpha(obj, scenario.macro_step, grasped=regions, tol=tol)
+    frames = {g: GraspMotion(obj.grasp_points[g], np.eye(3), *(np.zeros(3),) * 4) for g in regions}
+    s0, G0 = ga.static_state(frames)
+    robots = []
+    for e, mm, q, eta, q_lift, _ in setups:
+        qa = q[mm.seed_arm0:].copy()
+        ctrl = ArmHold(mm, e.control.arm.kp, e.control.arm.kd, JointProfile(qa, q_lift[mm.seed_arm0:], scenario.task),
+                       -G0[e.grasp.region])
+        free = slice(mm.eta_arm0, mm.n_eta)  # braked platform: only the arm moves
+        robots.append(RobotSide(e.name, e.grasp.region, mm, q, eta, ctrl, free, scenario.macro_step, substeps,
+                                control_every))
+    side = ObjectSide(ga, s0, "cosim" if scheme == "monolithic" else scheme)
+    return TeamSimulation(robots, side, scheme)
