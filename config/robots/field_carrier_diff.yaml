@@ -17,4 +17,5 @@ arm:
   urdf: ../arms/mm_arm6.urdf
   mount: {xyz: [0.2, 0.0, 0.15]}
   ee_frame: tool0
+  armature: [0.4, 0.4, 0.4, 0.1, 0.1, 0.1]   # reflected rotor inertia [kg m^2]: rotor ~4e-5 / 1e-5 kg m^2 x gear ratio 101^2
   initial: [3.1416, -1.0, 1.6, -2.17, 1.5708, 0.0]   # ready pose: arm forward, tool pointing down

@@ -19,9 +19,9 @@ robots:
     robot: ../robots/field_carrier.yaml
     initial: {x: 0.0, y: -0.6, yaw: 0.0}
     grasp: {region: left}
-    control: {type: hold, kp: [2000.0, 2000.0, 2000.0, 20.0, 20.0, 20.0], kd: [60.0, 60.0, 60.0, 0.2, 0.2, 0.2]}
+    control: {type: hold, kp: [2000.0, 2000.0, 2000.0, 200.0, 200.0, 200.0], kd: [60.0, 60.0, 60.0, 6.0, 6.0, 6.0]}
   - name: mm2
     robot: ../robots/field_carrier.yaml
     initial: {x: 0.0, y: 0.6, yaw: 0.0}
     grasp: {region: right}
-    control: {type: hold, kp: [2000.0, 2000.0, 2000.0, 20.0, 20.0, 20.0], kd: [60.0, 60.0, 60.0, 0.2, 0.2, 0.2]}
+    control: {type: hold, kp: [2000.0, 2000.0, 2000.0, 200.0, 200.0, 200.0], kd: [60.0, 60.0, 60.0, 6.0, 6.0, 6.0]}

@@ -162,6 +162,7 @@ class ArmSpec:
     mount_rpy: tuple[float, float, float]
     ee_frame: str
     initial: tuple[float, ...] | None = None
+    armature: tuple[float, ...] | float = 0.0  # reflected rotor inertia per joint [kg m²] (rotor × gear ratio²)
 
 
 @dataclass(frozen=True)
@@ -273,8 +274,15 @@ def robot_spec_from_dict(data: dict, source: str = "<inline>", base_dir: Path | 
         init = a.raw("initial", None)
         if init is not None:
             init = a.vector("initial", len(init))
+        arma = a.raw("armature", 0.0)
+        if isinstance(arma, list):
+            arma = a.vector("armature", len(arma))
+            if any(x < 0 for x in arma):
+                raise a.error("armature", f"must be non-negative, got {list(arma)}")
+        else:
+            arma = a.number("armature", 0.0, nonnegative=True)
         a.finish()
-        arm = ArmSpec(urdf, xyz, rpy, ee, init)
+        arm = ArmSpec(urdf, xyz, rpy, ee, init, arma)
     r.finish()
     platform = PlatformSpec(mass, (ixx, iyy, izz), com_height, tuple(mobility), groups, friction)
     return RobotSpec(name, platform, wheels, arm, source)

@@ -168,6 +168,13 @@ class MobileManipulator:
             self.link0_inertia = mount.act(arm.inertias[0])
             model = pin.appendModel(model, arm, self.mount_frame, pin.SE3.Identity())
             self.arm_joint_names = [n for n in arm.names[1:]]
+            arma = np.asarray(spec.arm.armature, float)
+            if arma.ndim == 0:
+                arma = np.full(arm.nv, float(arma))
+            elif arma.shape != (arm.nv,):
+                raise ConfigError(spec.source, "arm.armature",
+                                  f"expected {arm.nv} values (one per arm joint), got {arma.size}")
+            model.armature[model.nv - arm.nv:] = arma  # reflected rotor inertia: crba/rnea/energy include it
             self.torque_limits_arm = np.array(arm.effortLimit)
         else:
             self.mount_frame = model.addFrame(pin.Frame("mm", self.base_joint, self.base_frame,
