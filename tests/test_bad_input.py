@@ -100,6 +100,7 @@ def test_bad_scenario_keys(tmp_path):
 
 def test_core_packages_import_no_rclpy():
     code = ("import sys, mm_dynamics.dynamics, mm_dynamics.integrator, mm_object_fem, mm_controller.low_level, "
+            "mm_controller.augmented, mm_sim.team.assembly, mm_sim.team.coupled, mm_sim.team_runner, "
             "mm_sim.runner, mm_sim.bag; "
             "bad = [m for m in sys.modules if m.split('.')[0] in ('rclpy', 'rosidl_runtime_py')]; "
             "print(bad); sys.exit(1 if bad else 0)")

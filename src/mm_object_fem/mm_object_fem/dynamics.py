@@ -367,6 +367,8 @@ class GeneralizedAlpha:
                 res = max(res, np.abs(rg).max())
             if res <= max(self.tol * scale, self.force_floor):
                 break
+            if not np.isfinite(res):
+                raise FloatingPointError(f"generalized-α diverged at t={t1:.4f} s (non-finite residual)")
             if refresh:
                 self._factorize(new, fi)
                 refact = True

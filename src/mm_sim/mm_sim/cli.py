@@ -1,6 +1,6 @@
 """The ``mm`` command.
 
-``mm sim SCENARIO [--duration S] [--record DIR] [--plot DIR]``
+``mm sim SCENARIO [--duration S] [--record DIR] [--plot DIR] [--coupling cosim|monolithic|bare]``
 ``mm object modes OBJECT.yaml [--free | --clamp REGION] [-n N]``
 
 Bad input is reported as ``mm: error: FILE: KEY: reason`` on one line, exit status 2.
@@ -22,6 +22,17 @@ def _cmd_sim(args: argparse.Namespace) -> int:
     scenario = load_scenario(args.scenario)
     if args.record is not None and Path(args.record).exists() and any(Path(args.record).iterdir()):
         raise ConfigError(str(args.record), "--record", "directory exists and is not empty")
+    if scenario.object is not None:
+        from .team_runner import run_team, team_summary_lines
+
+        result = run_team(scenario, duration=args.duration, record=args.record, scheme=args.coupling)
+        for line in team_summary_lines(result):
+            print(line)
+        if args.plot is not None:
+            from .plots import plot_team
+            for path in plot_team(result, Path(args.plot)):
+                print(f"  plot: {path}")
+        return 0
     result = run_scenario(scenario, duration=args.duration, record=args.record)
     for line in summary_lines(result):
         print(line)
@@ -64,6 +75,8 @@ def build_parser() -> argparse.ArgumentParser:
     sim.add_argument("--duration", type=float, default=None, help="sim time [s] (default: the scenario's)")
     sim.add_argument("--record", type=Path, default=None, help="write a rosbag2 (MCAP) directory here")
     sim.add_argument("--plot", type=Path, default=None, help="write PNG plots into this directory")
+    sim.add_argument("--coupling", choices=("cosim", "monolithic", "bare"), default=None,
+                     help="team scenarios: robot-object coupling (default: the scenario's)")
     sim.set_defaults(func=_cmd_sim)
     obj = sub.add_parser("object", help="deformable-object tools")
     obj_sub = obj.add_subparsers(dest="object_command", required=True, parser_class=_Parser)

@@ -55,3 +55,87 @@ def msg_from_joint_state(t_ns: int, names: list[str], position: np.ndarray, velo
         "velocity": [float(x) for x in velocity],
         "effort": [float(x) for x in effort],
     }
+
+
+WRENCH_STAMPED = "geometry_msgs/msg/WrenchStamped"
+POSE_ARRAY = "geometry_msgs/msg/PoseArray"
+POSE_STAMPED = "geometry_msgs/msg/PoseStamped"
+FLOAT64_MULTI_ARRAY = "std_msgs/msg/Float64MultiArray"
+MARKER_ARRAY = "visualization_msgs/msg/MarkerArray"
+
+
+def quaternion_from_matrix(R: np.ndarray) -> dict:
+    """geometry_msgs/Quaternion of a rotation matrix (world ← frame)."""
+    import pinocchio as pin
+
+    q = pin.Quaternion(np.asarray(R, float))
+    q.normalize()
+    return {"x": float(q.x), "y": float(q.y), "z": float(q.z), "w": float(q.w)}
+
+
+def _point(p) -> dict:
+    return {"x": float(p[0]), "y": float(p[1]), "z": float(p[2])}
+
+
+def msg_from_wrench(t_ns: int, wrench: np.ndarray, frame: str = "world") -> dict:
+    """geometry_msgs/WrenchStamped [N, N m]: force and moment about the point it acts at, ``frame`` axes."""
+    return {"header": {"stamp": stamp_from_ns(t_ns), "frame_id": frame},
+            "wrench": {"force": _point(wrench[:3]), "torque": _point(wrench[3:6])}}
+
+
+def msg_from_pose(t_ns: int, p: np.ndarray, R: np.ndarray, frame: str = "world") -> dict:
+    """geometry_msgs/PoseStamped [m]."""
+    return {"header": {"stamp": stamp_from_ns(t_ns), "frame_id": frame},
+            "pose": {"position": _point(p), "orientation": quaternion_from_matrix(R)}}
+
+
+def msg_from_nodes(t_ns: int, x: np.ndarray, R: np.ndarray | None = None) -> dict:
+    """geometry_msgs/PoseArray of FE node positions [m] (world) and nodal orientations (frame elements;
+    identity for solid elements)."""
+    ident = {"x": 0.0, "y": 0.0, "z": 0.0, "w": 1.0}
+    poses = [{"position": _point(x[i]), "orientation": ident if R is None else quaternion_from_matrix(R[i])}
+             for i in range(len(x))]
+    return {"header": {"stamp": stamp_from_ns(t_ns), "frame_id": "world"}, "poses": poses}
+
+
+def msg_from_utilization(max_value: float, grasps: dict[str, float], elements: np.ndarray) -> dict:
+    """std_msgs/Float64MultiArray: data = [max, grasp utilizations (grasp order), element utilizations];
+    one layout dimension per segment, labelled ``max``, ``grasps:<names>``, ``elements``."""
+    names = ",".join(grasps)
+    data = [float(max_value)] + [float(v) for v in grasps.values()] + [float(v) for v in elements]
+    dims = [{"label": "max", "size": 1, "stride": 1},
+            {"label": f"grasps:{names}", "size": len(grasps), "stride": len(grasps)},
+            {"label": "elements", "size": len(elements), "stride": len(elements)}]
+    return {"layout": {"dim": dims, "data_offset": 0}, "data": data}
+
+
+def _color(u: float) -> dict:
+    """Green (0) → yellow (0.5) → red (≥ 1) for a utilization value."""
+    u = min(max(u, 0.0), 1.0)
+    return {"r": float(min(1.0, 2.0 * u)), "g": float(min(1.0, 2.0 * (1.0 - u))), "b": 0.1, "a": 1.0}
+
+
+def msg_from_object_markers(t_ns: int, kind: str, x: np.ndarray, cells: np.ndarray, faces: np.ndarray | None,
+                            element_utilization: np.ndarray, grasp_points: list[np.ndarray],
+                            width: float) -> dict:
+    """visualization_msgs/MarkerArray for Foxglove: the object (beam: a line list of its elements; solid:
+    its boundary triangles), colored by element utilization, and a sphere at every grasp point."""
+    header = {"stamp": stamp_from_ns(t_ns), "frame_id": "world"}
+    base = {"header": header, "ns": "object", "action": 0, "pose": {"orientation": {"w": 1.0}},
+            "frame_locked": False}
+    markers = []
+    if kind == "beam":
+        pts = [_point(x[i]) for c in cells for i in c]
+        cols = [_color(u) for u in element_utilization for _ in (0, 1)]
+        markers.append({**base, "id": 0, "type": 5, "scale": {"x": width, "y": 0.0, "z": 0.0},  # LINE_LIST
+                        "color": {"r": 0.2, "g": 0.6, "b": 1.0, "a": 1.0}, "points": pts, "colors": cols})
+    else:
+        pts = [_point(x[i]) for f in faces for i in f]
+        markers.append({**base, "id": 0, "type": 11, "scale": {"x": 1.0, "y": 1.0, "z": 1.0},  # TRIANGLE_LIST
+                        "color": {"r": 0.8, "g": 0.7, "b": 0.3, "a": 1.0}, "points": pts})
+    for k, p in enumerate(grasp_points):
+        markers.append({**base, "ns": "grasps", "id": k, "type": 2,  # SPHERE
+                        "pose": {"position": _point(p), "orientation": {"w": 1.0}},
+                        "scale": {"x": 0.06, "y": 0.06, "z": 0.06},
+                        "color": {"r": 1.0, "g": 0.3, "b": 0.8, "a": 1.0}})
+    return {"markers": markers}

@@ -63,3 +63,32 @@ def plot_run(result, out_dir: Path) -> list[Path]:
         plt.close(fig)
         written.append(p)
     return written
+
+
+def plot_team(result, out_dir: Path) -> list[Path]:
+    """Grasp forces and object height of a team run (PNG)."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    out_dir = Path(out_dir)
+    out_dir.mkdir(parents=True, exist_ok=True)
+    t = np.array(result.t)
+    loads = np.array(result.loads)
+    fig, ax = plt.subplots(3, 1, figsize=(8, 8), sharex=True)
+    for k, r in enumerate(result.team.robots):
+        ax[0].plot(t, -loads[:, k, 2], label=f"{r.name} ({r.grasp})")
+    ax[0].plot(t, -loads[:, :, 2].sum(axis=1), "k--", label="sum")
+    ax[0].set_ylabel("vertical grasp force [N]")
+    ax[0].legend()
+    ax[1].plot(t, [p[2] for p, _ in result.object_pose])
+    ax[1].set_ylabel("object z [m]")
+    ax[2].plot(t, result.utilization)
+    ax[2].set_ylabel("max utilization [-]")
+    ax[2].set_xlabel("t [s]")
+    path = out_dir / f"{result.scenario.name}_team.png"
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return [path]

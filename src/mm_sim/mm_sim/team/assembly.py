@@ -58,8 +58,8 @@ def build_team(scenario: Scenario, scheme: str | None = None, *, lossless: bool 
                object_tol: float | None = None) -> TeamSimulation:
     """Team simulation of ``scenario`` (coupling ``scheme`` overrides the scenario's).
 
-    lossless : drop the object's material damping (for energy checks; the scenario's controller gains
-        stay as written).
+    lossless : drop the object's material damping and use a non-dissipative generalized-α (ρ∞ = 1), for
+        energy checks (the controller gains stay as written).
     """
     scheme = scenario.coupling if scheme is None else scheme
     src = scenario.source
@@ -88,7 +88,7 @@ def build_team(scenario: Scenario, scheme: str | None = None, *, lossless: bool 
         setups.append((e, mm, q, eta, q_lift, R_grasp))
     regions = tuple(e.grasp.region for e in scenario.robots)
     tol = object_tol if object_tol is not None else (1e-10 if scheme == "monolithic" else 1e-7)
-    ga = GeneralizedAlpha(obj, scenario.macro_step, grasped=regions, tol=tol)
+    ga = GeneralizedAlpha(obj, scenario.macro_step, rho_inf=1.0 if lossless else None, grasped=regions, tol=tol)
     frames = {g: GraspMotion(obj.grasp_points[g], np.eye(3), *(np.zeros(3),) * 4) for g in regions}
     s0, G0 = ga.static_state(frames)
     robots = []
@@ -97,7 +97,9 @@ def build_team(scenario: Scenario, scheme: str | None = None, *, lossless: bool 
         ctrl = ArmHold(mm, e.control.arm.kp, e.control.arm.kd, JointProfile(qa, q_lift[mm.seed_arm0:], scenario.task),
                        -G0[e.grasp.region])
         free = slice(mm.eta_arm0, mm.n_eta)  # braked platform: only the arm moves
-        robots.append(RobotSide(e.name, e.grasp.region, mm, q, eta, ctrl, free, scenario.macro_step, substeps,
-                                control_every))
+        side_k = RobotSide(e.name, e.grasp.region, mm, q, eta, ctrl, free, scenario.macro_step, substeps,
+                           control_every)
+        side_k.load = -G0[e.grasp.region]  # the static load the robot holds at t = 0
+        robots.append(side_k)
     side = ObjectSide(ga, s0, "cosim" if scheme == "monolithic" else scheme)
     return TeamSimulation(robots, side, scheme)
