@@ -58,8 +58,9 @@ def build_team(scenario: Scenario, scheme: str | None = None, *, lossless: bool 
                object_tol: float | None = None) -> TeamSimulation:
     """Team simulation of ``scenario`` (coupling ``scheme`` overrides the scenario's).
 
-    lossless : drop the object's material damping and use a non-dissipative generalized-α (ρ∞ = 1), for
-        energy checks (the controller gains stay as written).
+    lossless : drop the object's material damping, for energy checks (the controller gains and the
+        integrator's ρ∞ stay as written: with ρ∞ = 1 and no damping at all, the stiff grasp-tie mode is only
+        marginally stable under a load held over the step, so it is not offered).
     """
     scheme = scenario.coupling if scheme is None else scheme
     src = scenario.source
@@ -88,7 +89,7 @@ def build_team(scenario: Scenario, scheme: str | None = None, *, lossless: bool 
         setups.append((e, mm, q, eta, q_lift, R_grasp))
     regions = tuple(e.grasp.region for e in scenario.robots)
     tol = object_tol if object_tol is not None else (1e-10 if scheme == "monolithic" else 1e-7)
-    ga = GeneralizedAlpha(obj, scenario.macro_step, rho_inf=1.0 if lossless else None, grasped=regions, tol=tol)
+    ga = GeneralizedAlpha(obj, scenario.macro_step, grasped=regions, tol=tol)
     frames = {g: GraspMotion(obj.grasp_points[g], np.eye(3), *(np.zeros(3),) * 4) for g in regions}
     s0, G0 = ga.static_state(frames)
     robots = []

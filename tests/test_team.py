@@ -1,0 +1,287 @@
+"""Team physics (issue 4): two field carriers holding the polymer beam.
+
+Static hold in equilibrium, co-simulation vs the monolithic (strongly coupled) reference in a scripted
+lift, the bare exchange for contrast, the energy balance, the augmented model's condensation, recording,
+and bad scenario input.
+"""
+
+from __future__ import annotations
+
+import os
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+import yaml
+
+from conftest import CONFIG
+
+SCENARIO = CONFIG / "scenarios" / "two_mm_beam.yaml"
+MM = Path(sys.executable).parent / "mm"
+LIFT = {"type": "lift", "height": 0.1, "start": 0.5, "duration": 2.0}
+
+
+def write_scenario(tmp_path: Path, mutate=lambda d: None, name: str = "team.yaml") -> Path:
+    """two_mm_beam with absolute file paths, changed by ``mutate``, written to tmp_path."""
+    d = yaml.safe_load(SCENARIO.read_text())
+    d["object"]["file"] = str((SCENARIO.parent / d["object"]["file"]).resolve())
+    for r in d["robots"]:
+        r["robot"] = str((SCENARIO.parent / r["robot"]).resolve())
+    mutate(d)
+    path = tmp_path / name
+    path.write_text(yaml.safe_dump(d))
+    return path
+
+
+def lift(macro: float, control_hz: float | None = None):
+    def mutate(d):
+        d["task"] = dict(LIFT)
+        d["rates"].update(macro_step=macro, physics_dt=macro / 2, control_hz=control_hz or 1.0 / macro)
+    return mutate
+
+
+def run(path: Path, scheme: str, duration: float):
+    """(times, object positions, object rotations, team) of a run, sampled every 10 ms."""
+    from mm_object_fem.model import object_pose
+    from mm_sim.scenario import load_scenario
+    from mm_sim.team.assembly import build_team
+
+    sc = load_scenario(path)
+    team = build_team(sc, scheme)
+    every = int(round(0.01 / sc.macro_step))
+    ts, ps, Rs = [], [], []
+    for i in range(int(round(duration / sc.macro_step))):
+        team.step()
+        if (i + 1) % every == 0:
+            p, R = object_pose(team.object.integrator.obj, team.object.state.x, team.object.state.R)
+            ts.append(team.t)
+            ps.append(p)
+            Rs.append(R)
+    return np.array(ts), np.array(ps), np.array(Rs), team
+
+
+def angle_deg(Ra: np.ndarray, Rb: np.ndarray) -> np.ndarray:
+    c = (np.einsum("nji,nji->n", Ra, Rb) - 1.0) / 2.0  # trace(Raᵀ Rb)
+    return np.degrees(np.arccos(np.clip(c, -1.0, 1.0)))
+
+
+@pytest.fixture(scope="module")
+def lift_runs(tmp_path_factory):
+    path = write_scenario(tmp_path_factory.mktemp("lift"), lift(0.005))
+    return {s: run(path, s, 5.0) for s in ("cosim", "monolithic")}
+
+
+# ----------------------------------------------------------------------------- static hold
+def test_static_hold_shares_the_weight(tmp_path):
+    from mm_sim.scenario import load_scenario
+    from mm_sim.team_runner import run_team
+
+    res = run_team(load_scenario(write_scenario(tmp_path)), duration=2.0)
+    weight = res.team.object.integrator.obj.total_mass() * 9.81
+    t = np.array(res.t)
+    fz = -np.array(res.loads)[:, :, 2]          # what each robot holds up [N]
+    last = t >= t[-1] - 0.5
+    total = fz[last].sum(axis=1).mean()
+    assert abs(total / weight - 1.0) <= 0.005, (total, weight)
+    share = fz[last].mean(axis=0) / total
+    assert np.all(np.abs(share - 0.5) <= 0.01), share
+    # the start is a true equilibrium: the object does not move and the grasps stay where they were put
+    z = np.array([p[2] for p, _ in res.object_pose])
+    assert np.ptp(z) < 1e-7
+    for r in res.team.robots:
+        assert np.abs(r.eta).max() < 1e-6
+
+
+def test_initial_state_is_a_static_equilibrium():
+    """Object: the grasp wrenches balance its weight (force and moment about its mass center); robots:
+    under that load and the holding law the arm accelerations vanish."""
+    from mm_dynamics.dynamics import forward_dynamics
+    from mm_object_fem.model import object_pose
+    from mm_sim.scenario import load_scenario
+    from mm_sim.team.assembly import build_team
+
+    team = build_team(load_scenario(SCENARIO))
+    side = team.object
+    obj = side.integrator.obj
+    c, _ = object_pose(obj, side.state.x, side.state.R)
+    G = {g: w for g, w in zip(side.grasps, [-r.load for r in team.robots])}
+    weight = obj.total_mass() * 9.81
+    force = sum(w[:3] for w in G.values())
+    moment = sum(w[3:] + np.cross(side.state.frames[g].p - c, w[:3]) for g, w in G.items())
+    assert np.allclose(force, [0.0, 0.0, weight], atol=1e-7 * weight)
+    assert np.abs(moment).max() < 1e-6 * weight
+    for r in team.robots:
+        _, ed = forward_dynamics(r.mm, r.q, r.eta, r.u, r.load, r.free)
+        assert np.abs(ed).max() < 1e-8, ed
+
+
+# ----------------------------------------------------------------------------- co-simulation
+def test_cosimulation_matches_monolithic_lift(lift_runs):
+    tc, pc, Rc, _ = lift_runs["cosim"]
+    tm, pm, Rm, team = lift_runs["monolithic"]
+    assert tc[-1] == pytest.approx(5.0) and np.array_equal(tc, tm)
+    assert pm[-1, 2] - pm[0, 2] == pytest.approx(0.1, abs=2e-3)  # the lift happened
+    assert np.linalg.norm(pc - pm, axis=1).max() <= 1e-3
+    assert angle_deg(Rc, Rm).max() <= 0.1
+
+
+def test_monolithic_keeps_the_grasp_ties(lift_runs):
+    """Monolithic: every grasp frame of the object is exactly at its end effector at each macro step."""
+    from mm_dynamics.dynamics import ee_motion
+
+    team = lift_runs["monolithic"][3]
+    side = team.object
+    for r, g, R0 in zip(team.robots, side.grasps, side.R_ref):
+        ee = ee_motion(r.mm, r.q, r.eta, r.eta_dot)
+        assert np.linalg.norm(ee.p - side.state.frames[g].p) < 1e-12
+        assert np.abs(ee.R @ R0.T - side.state.frames[g].Rg).max() < 1e-12
+
+
+def test_cosimulation_stable_at_twice_the_macro_step(tmp_path, lift_runs):
+    path = write_scenario(tmp_path, lift(0.01))
+    t2, p2, R2, team = run(path, "cosim", 5.0)
+    tm, pm, Rm, _ = lift_runs["monolithic"]
+    idx = np.searchsorted(tm, t2 - 1e-9)
+    assert np.all(np.isfinite(p2)) and t2[-1] == pytest.approx(5.0)
+    assert np.linalg.norm(p2 - pm[idx], axis=1).max() <= 1e-3
+    assert angle_deg(R2, Rm[idx]).max() <= 0.1
+
+
+def test_bare_exchange_fails_at_the_same_step(tmp_path, lift_runs):
+    """Motion out, wrench back (explicit coupling of the stiff tie) at 5 ms: diverges or ends far off."""
+    path = write_scenario(tmp_path, lift(0.005))
+    try:
+        t, p, _, _ = run(path, "bare", 1.0)
+    except (FloatingPointError, RuntimeError, np.linalg.LinAlgError):
+        return
+    pm = lift_runs["monolithic"][1]
+    assert not np.all(np.isfinite(p)) or np.linalg.norm(p - pm[:len(p)], axis=1).max() > 1e-2
+
+
+# ----------------------------------------------------------------------------- energy
+def _disturbed_energy_run(tmp_path, macro: float, duration: float, name: str):
+    from mm_sim.scenario import load_scenario
+    from mm_sim.team.assembly import build_team
+
+    path = write_scenario(tmp_path, lambda d: d["rates"].update(macro_step=macro, physics_dt=macro / 2,
+                                                                control_hz=200.0), name)
+    team = build_team(load_scenario(path), "monolithic", lossless=True)
+    prof = team.robots[0].controller.q_ref
+    prof.q0 = prof.q0 + np.array([0.0, 0.02, 0.0, 0.0, 0.0, 0.0])  # disturbance: a step in the reference
+    E0 = team.energy()
+    bal = []
+    for _ in range(int(round(duration / macro))):
+        team.step()
+        bal.append(team.energy() - E0 - team.actuator_work())
+    return E0, np.abs(bal).max(), team
+
+
+def test_energy_balance_of_a_disturbed_lossless_hold(tmp_path):
+    """Object without material damping; the controller's work (PD, compensation) is measured:
+    E(t) − E(0) − W_actuators(t) stays within 0.5 % of the total energy over 5 s, and shrinks when the
+    macro step is halved (a discretization error, not a leak)."""
+    E0, err, team = _disturbed_energy_run(tmp_path, 0.005, 5.0, "e5.yaml")
+    assert abs(team.actuator_work()) > 0.1  # the disturbance did something
+    assert err <= 0.005 * E0, (err, E0)
+    _, err_a, _ = _disturbed_energy_run(tmp_path, 0.005, 2.0, "e5b.yaml")
+    _, err_b, _ = _disturbed_energy_run(tmp_path, 0.0025, 2.0, "e25.yaml")
+    assert err_b < err_a / 1.5, (err_a, err_b)
+
+
+# ----------------------------------------------------------------------------- augmented model
+def test_object_interface_stiffness_is_the_guyan_condensation():
+    """The object side's grasp Schur complement in the quasi-static limit (huge step) equals the static
+    (Guyan) condensation K0 that eq. (23) uses: the FE exchange and the condensed model agree."""
+    from mm_object_fem.dynamics import GeneralizedAlpha, GraspMotion
+    from mm_object_fem.grasp import condensed_at_grasps
+    from mm_object_fem.model import load_object
+
+    obj = load_object(CONFIG / "objects" / "polymer_beam.yaml")
+    h = 100.0
+    ga = GeneralizedAlpha(obj, h, grasped=("left", "right"), gravity=np.zeros(3))
+    frames = {g: GraspMotion(obj.grasp_points[g], np.eye(3), *(np.zeros(3),) * 4) for g in ga.grasped}
+    s, _ = ga.static_state(frames)
+    S, _ = ga.grasp_schur(s)
+    K0 = condensed_at_grasps(obj).K0
+    K_est = S / ((1.0 - ga.af) * 0.5 * h * h)
+    assert np.abs(K_est - K0).max() <= 1e-4 * np.abs(K0).max()
+
+
+# ----------------------------------------------------------------------------- exchange records
+def test_exchange_records_round_trip():
+    from mm_sim.team.exchange import EXCHANGE_SIZE, GraspLoad, RobotExchange
+
+    rng = np.random.default_rng(3)
+    rec = RobotExchange(7, *(rng.normal(size=s) for s in ((3,), (3, 3), (3,), (3,), (3,), (3,), (6, 6), (6,))))
+    vec = rec.to_vector()
+    assert vec.shape == (EXCHANGE_SIZE,)
+    back = RobotExchange.from_vector(vec)
+    assert back.step == 7 and np.array_equal(back.Lambda, rec.Lambda) and np.array_equal(back.R, rec.R)
+    load = GraspLoad.from_vector(GraspLoad(3, rng.normal(size=6)).to_vector())
+    assert load.step == 3
+    with pytest.raises(ValueError, match="expected 67 values"):
+        RobotExchange.from_vector(vec[:-1])
+
+
+# ----------------------------------------------------------------------------- recording
+def test_record_team_topics(tmp_path):
+    from rosbags.highlevel import AnyReader
+
+    bag = tmp_path / "bag"
+    res = subprocess.run([str(MM), "sim", str(SCENARIO), "--duration", "0.5", "--record", str(bag)],
+                         capture_output=True, text=True, timeout=300)
+    assert res.returncode == 0, res.stderr
+    expected = {f"/{r}/{t}" for r in ("mm1", "mm2") for t in ("odom", "joint_states", "grasp_wrench")}
+    expected |= {"/object/pose", "/object/nodes", "/object/utilization", "/object/markers"}
+    counts: dict[str, int] = {}
+    last = {}
+    with AnyReader([bag]) as reader:
+        types = {c.topic: c.msgtype for c in reader.connections}
+        for conn, _, raw in reader.messages():
+            counts[conn.topic] = counts.get(conn.topic, 0) + 1
+            last[conn.topic] = reader.deserialize(raw, conn.msgtype)
+    assert set(counts) == expected and set(counts.values()) == {51}  # 100 Hz over 0.5 s, both ends
+    assert types["/mm1/grasp_wrench"] == "geometry_msgs/msg/WrenchStamped"
+    assert types["/object/nodes"] == "geometry_msgs/msg/PoseArray"
+    assert types["/object/markers"] == "visualization_msgs/msg/MarkerArray"
+    w1, w2 = last["/mm1/grasp_wrench"], last["/mm2/grasp_wrench"]
+    assert w1.header.frame_id == "world"
+    assert -(w1.wrench.force.z + w2.wrench.force.z) == pytest.approx(11.0 * 9.81, rel=1e-6)
+    assert len(last["/object/nodes"].poses) == 41
+    util = last["/object/utilization"]
+    assert util.layout.dim[1].label == "grasps:left,right" and util.data[0] == max(util.data[1:])
+
+
+# ----------------------------------------------------------------------------- bad input
+def _mm(*args):
+    return subprocess.run([str(MM), *map(str, args)], capture_output=True, text=True, timeout=300)
+
+
+BAD = [
+    ("missing robot file", lambda d: d["robots"][1].update(robot="/nonexistent/robot.yaml"),
+     "team.yaml: robots[1].robot: robot file not found"),
+    ("missing object file", lambda d: d["object"].update(file="/nonexistent/object.yaml"),
+     "team.yaml: object.file: object file not found"),
+    ("unknown grasp region", lambda d: d["robots"][0]["grasp"].update(region="middle"),
+     "team.yaml: robots[0].grasp.region: unknown grasp region 'middle'"),
+    ("region held twice", lambda d: d["robots"][1]["grasp"].update(region="left"),
+     "team.yaml: robots[1].grasp.region: region 'left' is held by two robots"),
+    ("macro step not a multiple", lambda d: d["rates"].update(macro_step=0.006),
+     "team.yaml: rates.macro_step: 0.006 s is not a multiple of physics_dt=0.0025 s"),
+    ("control rate inconsistent", lambda d: d["rates"].update(control_hz=300.0),
+     "team.yaml: rates.control_hz: the control period 1/300 s is not a multiple of macro_step=0.005 s"),
+    ("grasp out of reach", lambda d: d["object"]["pose"].update(xyz=[2.5, 0.0, 0.9]),
+     "team.yaml: robots[0].grasp: mm1 cannot reach grasp 'left'"),
+    ("robot without grasp", lambda d: d["robots"][0].pop("grasp"),
+     "team.yaml: robots[0].grasp: every robot of a scenario with an object needs a grasp"),
+]
+
+
+@pytest.mark.parametrize("label,mutate,message", BAD, ids=[b[0] for b in BAD])
+def test_bad_team_scenario(tmp_path, label, mutate, message):
+    res = _mm("sim", write_scenario(tmp_path, mutate), "--duration", "0.01")
+    assert res.returncode == 2, res.stdout + res.stderr
+    lines = res.stderr.strip().splitlines()
+    assert len(lines) == 1 and message in lines[0], res.stderr
