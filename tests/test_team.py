@@ -269,7 +269,7 @@ BAD = [
     ("region held twice", lambda d: d["robots"][1]["grasp"].update(region="left"),
      "team.yaml: robots[1].grasp.region: region 'left' is held by two robots"),
     ("macro step not a multiple", lambda d: d["rates"].update(macro_step=0.006),
-     "team.yaml: rates.macro_step: 0.006 s is not a multiple of physics_dt=0.0025 s"),
+     "team.yaml: rates.macro_step: 0.006 s is not a multiple of physics_dt=0.005 s"),
     ("control rate inconsistent", lambda d: d["rates"].update(control_hz=300.0),
      "team.yaml: rates.control_hz: the control period 1/300 s is not a multiple of macro_step=0.005 s"),
     ("grasp out of reach", lambda d: d["object"]["pose"].update(xyz=[2.5, 0.0, 0.9]),
@@ -285,3 +285,33 @@ def test_bad_team_scenario(tmp_path, label, mutate, message):
     assert res.returncode == 2, res.stdout + res.stderr
     lines = res.stderr.strip().splitlines()
     assert len(lines) == 1 and message in lines[0], res.stderr
+
+
+def test_braked_platform_fast_path_equals_the_general_path(monkeypatch):
+    """With the platform braked (η_platform = 0, only the arm free) the dynamics skip S(q); they must give
+    what the general path through S gives."""
+    import mm_dynamics.dynamics as D
+    from mm_sim.scenario import load_scenario
+    from mm_sim.team.assembly import build_team
+
+    r = build_team(load_scenario(SCENARIO)).robots[0]
+    mm = r.mm
+    rng = np.random.default_rng(1)
+    q = r.q.copy()
+    q[mm.seed_arm0:] += 0.2 * rng.normal(size=mm.n_arm)
+    eta = np.zeros(mm.n_eta)
+    eta[mm.eta_arm0:] = rng.normal(size=mm.n_arm)
+    u = rng.normal(size=len(D.actuator_names(mm)))
+    W = rng.normal(size=6)
+
+    def evaluate():
+        qd, ed = D.forward_dynamics(mm, q, eta, u, W, r.free)
+        osp = D.operational_space(mm, q, eta, r.free)
+        ee = D.ee_motion(mm, q, eta, ed)
+        return [qd, ed, osp.Lambda, osp.mu, osp.nu, osp.actuator_force(mm, u), ee.p, ee.R, ee.v, ee.w, ee.a, ee.al]
+
+    fast = evaluate()
+    monkeypatch.setattr(D, "braked_platform", lambda *a: False)
+    general = evaluate()
+    for a, b in zip(fast, general):
+        assert np.allclose(a, b, rtol=1e-12, atol=1e-12)

@@ -5,7 +5,7 @@ scenario: two_mm_beam
 description: two field carriers hold the 2 m polymer beam
 duration: 5.0
 rates:
-  physics_dt: 0.0025     # robot RK4 step [s]
+  physics_dt: 0.005      # robot RK4 step [s] (the arm's own dynamics are slow; the stiff tie is the object side's)
   macro_step: 0.005      # robot-object exchange [s]
   control_hz: 200        # [Hz]
   publish_hz: 100        # [Hz]

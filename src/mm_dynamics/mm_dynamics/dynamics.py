@@ -21,7 +21,7 @@ import numpy as np
 import pinocchio as pin
 from scipy.linalg.lapack import dposv
 
-from .nonholonomic import constrained_state, rolling_constraint_matrix
+from .nonholonomic import braked_platform, braked_state, constrained_state, rolling_constraint_matrix
 
 LWA = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
 
@@ -141,10 +141,23 @@ def forward_dynamics(mm, q_seed: np.ndarray, eta: np.ndarray, u: np.ndarray,
         platform: η_base ≡ 0, the brakes and the ground take whatever holds them) and get η̇ = 0.
         Only the free rows of eq. (20) are solved: Q_ff η̇_f = rhs_f.
     """
-    S, sd, qd, qp, v = constrained_state(mm, q_seed, eta)
     model, data = mm.model, mm.data
-    M = pin.crba(model, data, qp)
     maps = mm._actuator_maps
+    if braked_platform(mm, eta, free):  # arm only: no S needed (exact, see nonholonomic.braked_platform)
+        qd, qp, v = braked_state(mm, q_seed, eta)
+        a0 = mm.arm_v0
+        M = pin.crba(model, data, qp)
+        tau = (maps.joint @ u - pin.rnea(model, data, qp, v, np.zeros(mm.nv)))[a0:]
+        if ee_wrench is not None:
+            tau += ee_jacobian(mm, qp)[:, a0:].T @ ee_wrench
+        _, ed_arm, info = dposv(M[a0:, a0:], tau)
+        if info != 0:
+            raise FloatingPointError(f"arm mass matrix not positive definite (LAPACK info {info})")
+        eta_dot = np.zeros(mm.n_eta)
+        eta_dot[mm.eta_arm0:] = ed_arm
+        return qd, eta_dot
+    S, sd, qd, qp, v = constrained_state(mm, q_seed, eta)
+    M = pin.crba(model, data, qp)
     tau = maps.joint @ u - pin.rnea(model, data, qp, v, sd)
     if ee_wrench is not None:
         tau += ee_jacobian(mm, qp).T @ ee_wrench
@@ -180,11 +193,13 @@ class OperationalSpace:
     Jbar: np.ndarray
     mu: np.ndarray
     nu: np.ndarray
-    reduced: ReducedDynamics
+    reduced: ReducedDynamics | None   # None on the braked-platform fast path
     free: slice | None = None
 
     def actuator_force(self, mm, u: np.ndarray) -> np.ndarray:
         """F = J̄ᵀ B τ: the operational force the actuators produce (eq. 21)."""
+        if self.reduced is None:  # braked platform: B τ on the arm rows is the arm joint torques
+            return self.Jbar.T @ (mm._actuator_maps.joint @ u)[mm.arm_v0:]
         Bu = reduced_input(mm, self.reduced.S, u)
         return self.Jbar.T @ (Bu if self.free is None else Bu[self.free])
 
@@ -195,16 +210,27 @@ def operational_space(mm, q_seed: np.ndarray, eta: np.ndarray, free: slice | Non
     free : optional slice of moving reduced speeds (see :func:`forward_dynamics`); J, J̄ then have
         only those columns/rows and Λ is the end-effector inertia with the others locked.
     """
-    rd = reduced_dynamics(mm, q_seed, eta)
     model, data = mm.model, mm.data
-    J = ee_jacobian(mm, rd.q_pin) @ rd.S
-    pin.forwardKinematics(model, data, rd.q_pin, rd.v, rd.sdot_eta)
+    if braked_platform(mm, eta, free):  # arm only: S's arm block is the identity, Ṡη = 0 (exact)
+        _, qp, v = braked_state(mm, q_seed, eta)
+        a0 = mm.arm_v0
+        M = pin.crba(model, data, qp)
+        G = pin.computeGeneralizedGravity(model, data, qp)
+        b = pin.rnea(model, data, qp, v, np.zeros(mm.nv))
+        J = ee_jacobian(mm, qp)[:, a0:]
+        Q, f, g = M[a0:, a0:], (b - G)[a0:], G[a0:]
+        rd = None
+        pin.forwardKinematics(model, data, qp, v, np.zeros(mm.nv))
+    else:
+        rd = reduced_dynamics(mm, q_seed, eta)
+        J = ee_jacobian(mm, rd.q_pin) @ rd.S
+        pin.forwardKinematics(model, data, rd.q_pin, rd.v, rd.sdot_eta)
+        Q, f, g = rd.Q, rd.f, rd.g
+        if free is not None:
+            J, Q, f, g = J[:, free], Q[free, free], f[free], g[free]
     pin.updateFramePlacement(model, data, mm.ee_frame)
     acc = pin.getFrameClassicalAcceleration(model, data, mm.ee_frame, LWA)
     jdot_eta = np.concatenate([acc.linear, acc.angular])  # J̇η = J̇_pin v + J_pin Ṡη
-    Q, f, g = rd.Q, rd.f, rd.g
-    if free is not None:
-        J, Q, f, g = J[:, free], Q[free, free], f[free], g[free]
     Qinv_Jt = np.linalg.solve(Q, J.T)
     Lam = np.linalg.inv(J @ Qinv_Jt)
     Lam = 0.5 * (Lam + Lam.T)
@@ -355,8 +381,14 @@ class EndEffectorMotion:
 
 def ee_motion(mm, q_seed: np.ndarray, eta: np.ndarray, eta_dot: np.ndarray | None = None) -> EndEffectorMotion:
     """End-effector motion from (q, η, η̇): v_ee = J η, a_ee = J η̇ + J̇ η (zero η̇ if not given)."""
-    S, sd, _, qp, v = constrained_state(mm, q_seed, eta)
-    a = sd if eta_dot is None else S @ eta_dot + sd   # d/dt (S η) = S η̇ + Ṡ η
+    if braked_platform(mm, eta, slice(mm.eta_arm0, None)) and (eta_dot is None or not np.any(eta_dot[:mm.eta_arm0])):
+        _, qp, v = braked_state(mm, q_seed, eta)  # platform at rest: v = [0; η_arm], a = [0; η̇_arm]
+        a = np.zeros(mm.nv)
+        if eta_dot is not None:
+            a[mm.arm_v0:] = eta_dot[mm.eta_arm0:]
+    else:
+        S, sd, _, qp, v = constrained_state(mm, q_seed, eta)
+        a = sd if eta_dot is None else S @ eta_dot + sd   # d/dt (S η) = S η̇ + Ṡ η
     model, data = mm.model, mm.data
     pin.forwardKinematics(model, data, qp, v, a)
     M = pin.updateFramePlacement(model, data, mm.ee_frame)

@@ -304,6 +304,25 @@ def constrained_state(mm, q_seed: np.ndarray, eta: np.ndarray):
     return S, sd, qd, mm.pin_configuration(q_seed, steer), S @ eta
 
 
+def braked_platform(mm, eta: np.ndarray, free: slice | None) -> bool:
+    """True when only the arm moves: ``free`` is the arm's slice of η and every platform speed is zero.
+
+    Then S's arm columns are the identity on the arm joints and Ṡη = 0 (the platform terms of Ṡη are
+    products with the zero platform speeds), so the arm-only quantities need no S at all — exact, not
+    an approximation (:func:`braked_state`)."""
+    return (free is not None and mm.n_arm > 0 and free.start == mm.eta_arm0 and free.stop in (None, mm.n_eta)
+            and free.step in (None, 1) and not np.any(eta[:mm.eta_arm0]))
+
+
+def braked_state(mm, q_seed: np.ndarray, eta: np.ndarray):
+    """(q̇_seed, q_pin, v) of a braked platform (see :func:`braked_platform`): v = [0; η_arm], Ṡη = 0."""
+    qd = np.zeros(mm.n_seed)
+    qd[mm.seed_arm0:] = eta[mm.eta_arm0:]
+    v = np.zeros(mm.nv)
+    v[mm.arm_v0:] = eta[mm.eta_arm0:]
+    return qd, mm.pin_configuration(q_seed), v
+
+
 def rolling_constraint_matrix(mm, q_pin: np.ndarray) -> np.ndarray:
     """A(q) from Pinocchio frame Jacobians, independent of :func:`velocity_maps`.
 

@@ -54,6 +54,20 @@ def _block_diag(blocks: list[np.ndarray]) -> np.ndarray:
     return out
 
 
+def _cross_rows(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """Row-wise a × b of (N,3) arrays (np.cross costs ~50 µs of overhead per call on small arrays)."""
+    out = np.empty_like(a)
+    out[:, 0] = a[:, 1] * b[:, 2] - a[:, 2] * b[:, 1]
+    out[:, 1] = a[:, 2] * b[:, 0] - a[:, 0] * b[:, 2]
+    out[:, 2] = a[:, 0] * b[:, 1] - a[:, 1] * b[:, 0]
+    return out
+
+
+def _rotvec(R: np.ndarray) -> np.ndarray:
+    """Small-angle rotation vectors (N,3) of rotations R (N,3,3): vee of the skew part (exact to O(θ³))."""
+    return 0.5 * np.stack([R[:, 2, 1] - R[:, 1, 2], R[:, 0, 2] - R[:, 2, 0], R[:, 1, 0] - R[:, 0, 1]], axis=1)
+
+
 def rotation_exp(theta: np.ndarray) -> np.ndarray:
     """Rodrigues: exp([θ]×) for θ (..., 3) → (..., 3, 3)."""
     theta = np.asarray(theta, float)
@@ -168,6 +182,7 @@ class GeneralizedAlpha:
         self._stale = False
         self._A = None
         self._schur = None
+        self._KC_fixed = None
         self.factorizations = 0
         n = obj.n_nodes
         self.tdofs = obj.translation_dofs().ravel()
@@ -200,7 +215,7 @@ class GeneralizedAlpha:
             return self.M @ s.a.ravel()
         out = self.M_lin @ self._pack(s.a, s.al)
         Jw = np.einsum("nij,njk,nlk->nil", s.R, self.J_body, s.R)
-        mom = np.einsum("nij,nj->ni", Jw, s.al) + np.cross(s.w, np.einsum("nij,nj->ni", Jw, s.w))
+        mom = np.einsum("nij,nj->ni", Jw, s.al) + _cross_rows(s.w, np.einsum("nij,nj->ni", Jw, s.w))
         out[self.rdofs] = mom.ravel()
         return out
 
@@ -239,6 +254,8 @@ class GeneralizedAlpha:
         self._lu = spla.splu(A[self.free][:, self.free].tocsc())
         self._A = A
         self._A_att = A_att.tocsc()[:, self.fixed].tocsr()
+        # tangents restricted to the grasped columns, for the linear update of a resynchronized state
+        self._KC_fixed = (fi.K.tocsc()[:, self.fixed].tocsr(), fi.C.tocsc()[:, self.fixed].tocsr())
         self._schur = None  # grasp Schur complement, rebuilt on demand for the new factorization
         self.factorizations += 1
 
@@ -273,7 +290,7 @@ class GeneralizedAlpha:
             AGG = self._A_att[self.fixed]
             AGf = A[self.fixed][:, self.free]
             S = T.T @ (AGG @ T) - T.T @ np.asarray(AGf @ X)
-            self._schur = (S, X, T)
+            self._schur = (S, X, T, T.T @ AGf)
         return self._schur[0], self._schur[1]
 
     # ---------------------------------------------------------------- public API
@@ -376,11 +393,10 @@ class GeneralizedAlpha:
                 a_vec[self.free] -= self._lu.solve(rf)
             else:
                 S_obj, X = self.grasp_schur(new)
-                T = self._schur[2]
+                TtAGf = self._schur[3]
                 S = S_obj + _block_diag(Lam)
                 y = self._lu.solve(rf)
-                AGf = self._A[self.fixed][:, self.free]
-                d_g = np.linalg.solve(S, rg.ravel() - T.T @ (AGf @ y))
+                d_g = np.linalg.solve(S, rg.ravel() - TtAGf @ y)
                 a_vec[self.free] -= y - X @ d_g
                 a_g = a_g - d_g.reshape(m, 6)
                 motions = self._frames_constant_acceleration(s.frames, a_g)
@@ -402,7 +418,7 @@ class GeneralizedAlpha:
         f_nodes = r[self._grasp_dof_sets[k]].reshape(-1, self.d)
         pts = s.x[self.obj.grasp_nodes[self.grasped[k]]]
         force = f_nodes[:, :3].sum(axis=0)
-        moment = np.cross(pts - p, f_nodes[:, :3]).sum(axis=0)
+        moment = _cross_rows(pts - p, f_nodes[:, :3]).sum(axis=0)
         if self.d == 6:
             moment += f_nodes[:, 3:].sum(axis=0)
         return np.concatenate([force, moment])
@@ -431,7 +447,15 @@ class GeneralizedAlpha:
         new.frames = {n: GraspMotion(frames[n].p, frames[n].Rg, frames[n].v, frames[n].w,
                                      s.frames[n].a, s.frames[n].al) for n in self.grasped}
         self._apply_grasps(new, new.frames)
-        new.g, _ = self._forces(new, self.f_gravity)
+        if self._KC_fixed is None or s.g is None:
+            new.g, _ = self._forces(new, self.f_gravity)
+        else:
+            # the grasped nodes moved by δ (≈ the co-simulation's prediction error, far below the
+            # deformation scale): first-order update g + K δu + C δv with the last tangents, exact to O(δ²)
+            du = self._pack(new.x - s.x, None if self.d == 3 else _rotvec(np.einsum("nij,nkj->nik", new.R, s.R)))
+            dv = self._pack(new.v - s.v, None if self.d == 3 else new.w - s.w)
+            K, C = self._KC_fixed
+            new.g = s.g + K @ du[self.fixed] + C @ dv[self.fixed]
         new.inertia = self._inertia(new)
         return new
 
