@@ -25,6 +25,7 @@ test: $(STAMP)
 bench: $(STAMP)
 	$(PY) bench/bench_dynamics.py
 	$(PY) bench/bench_fem.py
+	$(PY) bench/bench_team.py
 
 clean:
 	rm -rf out build install log
