@@ -37,6 +37,7 @@ from dataclasses import dataclass, field, replace
 from typing import Callable
 
 import numpy as np
+import pinocchio as pin
 import scipy.sparse as sp
 import scipy.sparse.linalg as spla
 
@@ -433,7 +434,7 @@ class GeneralizedAlpha:
         for k, name in enumerate(self.grasped):
             f = frames[name]
             a, al = a_g[k, :3].copy(), a_g[k, 3:].copy()
-            out[name] = GraspMotion(f.p + h * f.v + 0.5 * h * h * a, rotation_exp(h * f.w + 0.5 * h * h * al) @ f.Rg,
+            out[name] = GraspMotion(f.p + h * f.v + 0.5 * h * h * a, pin.exp3(h * f.w + 0.5 * h * h * al) @ f.Rg,
                                     f.v + h * a, f.w + h * al, a, al)
         return out
 

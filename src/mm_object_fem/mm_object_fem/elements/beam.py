@@ -596,12 +596,12 @@ class CorotationalBeams:
         RrT = np.swapaxes(Rr, 1, 2)
         Ta = Ra @ self.frames0   # nodal section triads, world ← section
         Tb = Rb @ self.frames0
-        tha = _log_so3(RrT @ Ta)
-        thb = _log_so3(RrT @ Tb)
+        Ee = self.n_elements
+        th = _log_so3(np.concatenate([RrT @ Ta, RrT @ Tb]))  # both ends in one batched call
+        tha, thb = th[:Ee], th[Ee:]
         q1 = np.einsum("ei,ei->e", r1, q)
         q2 = np.einsum("ei,ei->e", r2, q)
 
-        Ee = self.n_elements
         # local components of the frame spin ω_r as rows acting on the world DOF increments
         il = 1.0 / l
         Om = np.zeros((Ee, 3, 12))
@@ -621,12 +621,9 @@ class CorotationalBeams:
         B[:, 1:4, :] -= Om
         B[:, 4:7, :] -= Om
 
-        ta = np.linalg.norm(tha, axis=1)
-        tb = np.linalg.norm(thb, axis=1)
-        ca, dca = _jinv_coeffs(ta)
-        cb, dcb = _jinv_coeffs(tb)
-        Jia = _jl_inv(tha, ca)
-        Jib = _jl_inv(thb, cb)
+        c, dc = _jinv_coeffs(np.sqrt(np.einsum("ei,ei->e", th, th)))
+        Ji = _jl_inv(th, c)
+        ca, cb, dca, dcb, Jia, Jib = c[:Ee], c[Ee:], dc[:Ee], dc[Ee:], Ji[:Ee], Ji[Ee:]
         p = np.concatenate([(l - self.lengths0)[:, None], tha, thb], axis=1)  # (E,7)
         Bl = B.copy()
         Bl[:, 1:4, :] = Jia @ B[:, 1:4, :]
