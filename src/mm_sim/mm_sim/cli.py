@@ -22,23 +22,22 @@ def _cmd_sim(args: argparse.Namespace) -> int:
     scenario = load_scenario(args.scenario)
     if args.record is not None and Path(args.record).exists() and any(Path(args.record).iterdir()):
         raise ConfigError(str(args.record), "--record", "directory exists and is not empty")
+    from . import plots
+
     if scenario.object is not None:
         from .team_runner import run_team, team_summary_lines
 
         result = run_team(scenario, duration=args.duration, record=args.record, scheme=args.coupling)
-        for line in team_summary_lines(result):
-            print(line)
-        if args.plot is not None:
-            from .plots import plot_team
-            for path in plot_team(result, Path(args.plot)):
-                print(f"  plot: {path}")
-        return 0
-    result = run_scenario(scenario, duration=args.duration, record=args.record)
-    for line in summary_lines(result):
+        lines, plot = team_summary_lines(result), plots.plot_team
+    else:
+        if args.coupling is not None:
+            raise ConfigError(str(args.scenario), "--coupling", "only for scenarios with an object")
+        result = run_scenario(scenario, duration=args.duration, record=args.record)
+        lines, plot = summary_lines(result), plots.plot_run
+    for line in lines:
         print(line)
     if args.plot is not None:
-        from .plots import plot_run
-        for path in plot_run(result, Path(args.plot)):
+        for path in plot(result, Path(args.plot)):
             print(f"  plot: {path}")
     return 0
 
