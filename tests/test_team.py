@@ -234,7 +234,8 @@ def test_record_team_topics(tmp_path):
                          capture_output=True, text=True, timeout=300)
     assert res.returncode == 0, res.stderr
     expected = {f"/{r}/{t}" for r in ("mm1", "mm2") for t in ("odom", "joint_states", "grasp_wrench")}
-    expected |= {"/object/pose", "/object/nodes", "/object/utilization", "/object/markers"}
+    expected |= {"/object/pose", "/object/nodes", "/object/utilization", "/object/markers", "/mm1/stability",
+                 "/mm2/stability", "/object/desired_pose", "/object/tracking_error", "/diagnostics"}
     counts: dict[str, int] = {}
     last = {}
     with AnyReader([bag]) as reader:
@@ -252,6 +253,12 @@ def test_record_team_topics(tmp_path):
     assert len(last["/object/nodes"].poses) == 41
     util = last["/object/utilization"]
     assert util.layout.dim[1].label == "grasps:left,right" and util.data[0] == max(util.data[1:])
+    diag = last["/diagnostics"]
+    assert [st.name for st in diag.status] == ["mm1/stability", "mm2/stability"]
+    assert all(st.level == 0 for st in diag.status)
+    stab = last["/mm1/stability"]
+    assert stab.layout.dim[-1].label == "normal_forces:front,rear_left,rear_right"
+    assert stab.data[1] == min(stab.data[8:]) > 0  # min normal force, N
 
 
 # ----------------------------------------------------------------------------- bad input
@@ -315,3 +322,43 @@ def test_braked_platform_fast_path_equals_the_general_path(monkeypatch):
     general = evaluate()
     for a, b in zip(fast, general):
         assert np.allclose(a, b, rtol=1e-12, atol=1e-12)
+
+
+def test_margin_normals_close_the_platform_newton_euler_during_a_lift(tmp_path):
+    """While the arms lift the beam (platform braked), the margin module's wheel normal forces (whole-robot
+    momentum balance) equal those of the platform alone: its weight, the wheels' weight and the mount wrench
+    the moving arm exerts (seed eqs. 6–10, by RNEA), balanced by the ground — to 1e-6 relative."""
+    import pinocchio as pin
+
+    from mm_controller.stability import stability_margins
+    from mm_dynamics.dynamics import mount_wrench
+    from mm_sim.scenario import load_scenario
+    from mm_sim.team.assembly import build_team
+
+    team = build_team(load_scenario(write_scenario(tmp_path, lift(0.005))))
+    checked = 0
+    for k in range(1, 441):  # the lift runs from 0.5 s (step 100) to 2.5 s
+        team.step()
+        if k < 120 or k % 80 != 40:
+            continue
+        for r in team.robots:
+            mm = r.mm
+            assert np.abs(r.eta_dot[mm.eta_arm0:]).max() > 1e-3  # the arm is accelerating
+            rep = stability_margins(mm, r.q, r.eta, r.eta_dot, r.u, r.load, braked=True)
+            Fmm = mount_wrench(mm, r.q, r.eta, r.eta_dot, r.load)
+            qp = mm.pin_configuration(r.q)
+            pin.forwardKinematics(mm.model, mm.data, qp)
+            pin.updateFramePlacements(mm.model, mm.data)
+            g = 9.81
+            masses = [(mm.spec.platform.mass, np.array([r.q[0], r.q[1], mm.spec.platform.com_height]))]
+            masses += [(w.spec.mass, mm.data.oMf[w.center_frame].translation) for w in mm.wheels]
+            p_mm = mm.data.oMf[mm.mount_frame].translation
+            pts = np.array([mm.data.oMf[w.center_frame].translation - [0, 0, w.spec.radius] for w in mm.wheels])
+            # ΣN = weight − F_z;  moments about the world origin (x, y): Σ y N = Σ y m g − M_x(mount), ...
+            Fz = sum(m * g for m, _ in masses) - Fmm[2]
+            Mx = sum(m * g * c[1] for m, c in masses) - (np.cross(p_mm, Fmm[:3]) + Fmm[3:])[0]
+            My = sum(m * g * c[0] for m, c in masses) + (np.cross(p_mm, Fmm[:3]) + Fmm[3:])[1]
+            N = np.linalg.solve(np.vstack([np.ones(3), pts[:, 1], pts[:, 0]]), [Fz, Mx, My])
+            assert np.allclose(rep.normal, N, rtol=1e-6, atol=1e-6 * N.sum()), (rep.normal, N)
+            checked += 1
+    assert checked == 10

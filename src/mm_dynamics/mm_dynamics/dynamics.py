@@ -240,6 +240,12 @@ def operational_space(mm, q_seed: np.ndarray, eta: np.ndarray, free: slice | Non
     return OperationalSpace(J, jdot_eta, Lam, Jbar, mu, nu, rd, free)
 
 
+def _cross_rows(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """Row-wise a × b of (n, 3) arrays without np.cross's per-call overhead."""
+    return np.stack([a[:, 1] * b[:, 2] - a[:, 2] * b[:, 1], a[:, 2] * b[:, 0] - a[:, 0] * b[:, 2],
+                     a[:, 0] * b[:, 1] - a[:, 1] * b[:, 0]], axis=1)
+
+
 def _world_force_at(oMi: pin.SE3, f_local: pin.Force, point: np.ndarray) -> np.ndarray:
     """A spatial force given in joint frame i → [force; moment about ``point``], world axes."""
     fw = oMi.act(f_local)  # world axes, moment about the world origin
@@ -299,15 +305,20 @@ class GroundReactions:
     contact_points: np.ndarray  # (w, 3) world
     headings: np.ndarray        # (w, 3) world x_w
     residual: np.ndarray
+    com: np.ndarray | None = None          # (3,) whole-robot mass center [m]
+    momentum_rate: np.ndarray | None = None  # (6,) ḣ: linear [N] and angular about the mass center [N m]
+    ee_point: np.ndarray | None = None     # (3,) end-effector point [m]
 
 
 def wheel_ground_reactions(mm, q_seed: np.ndarray, eta: np.ndarray, eta_dot: np.ndarray,
-                           u: np.ndarray, ee_wrench: np.ndarray | None = None) -> GroundReactions:
+                           u: np.ndarray, ee_wrench: np.ndarray | None = None, braked: bool = False
+                           ) -> GroundReactions:
     """Every wheel's ground reaction (longitudinal, lateral, normal) at one state.
 
     Tangential parts are the multipliers of the rolling constraints: M v̇ + h − τ − J_eeᵀW
     = Aᵀλ over the rows the contact forces reach (base twist, spins, castor swivels;
-    steering rows also carry the linkage and are left out).  Normal forces close the
+    steering rows also carry the linkage and are left out; ``braked``: the wheels are locked, their
+    spin rows carry the brake torques and are left out too).  Normal forces close the
     whole robot's vertical force and horizontal moment balance, dḣ_G = m g + Σ F_j + W_ee
     (Pinocchio centroidal dynamics).  With more than three wheels, or redundant lateral
     constraints, the split is statically indeterminate and the least-norm one is returned.
@@ -320,7 +331,8 @@ def wheel_ground_reactions(mm, q_seed: np.ndarray, eta: np.ndarray, eta_dot: np.
     W = np.zeros(6) if ee_wrench is None else np.asarray(ee_wrench, float)
     if ee_wrench is not None and mm.n_arm:
         resid -= ee_jacobian(mm, qp).T @ W
-    rows = [0, 1, 2] + [wi.spin_v for wi in mm.wheels] + [wi.swivel_v for wi in mm.wheels if wi.swivel_v >= 0]
+    spins = [] if braked else [wi.spin_v for wi in mm.wheels]
+    rows = [0, 1, 2] + spins + [wi.swivel_v for wi in mm.wheels if wi.swivel_v >= 0]
     lam = np.linalg.lstsq(A[:, rows].T, resid[rows], rcond=None)[0]
     nw = len(mm.wheels)
     pin.forwardKinematics(model, data, qp)
@@ -332,7 +344,7 @@ def wheel_ground_reactions(mm, q_seed: np.ndarray, eta: np.ndarray, eta_dot: np.
     for j, wi in enumerate(mm.wheels):
         oMf = data.oMf[wi.center_frame]
         axle = oMf.rotation[:, 1]
-        heads[j] = np.cross(axle, ez)
+        heads[j] = (axle[1], -axle[0], 0.0)  # axle × e_z
         pts[j] = oMf.translation - wi.spec.radius * ez
         tang[j] = lam[2 * j] * heads[j] + lam[2 * j + 1] * axle
     pin.computeCentroidalMomentumTimeVariation(model, data, qp, v, a)
@@ -344,7 +356,7 @@ def wheel_ground_reactions(mm, q_seed: np.ndarray, eta: np.ndarray, eta_dot: np.
         p_ee = data.oMf[mm.ee_frame].translation
     known = np.zeros(6)
     known[:3] = mass * model.gravity.linear + tang.sum(axis=0) + W[:3]
-    known[3:] = np.cross(pts - c, tang).sum(axis=0) + np.cross(p_ee - c, W[:3]) + W[3:]
+    known[3:] = _cross_rows(pts - c, tang).sum(axis=0) + _cross_rows((p_ee - c)[None], W[None, :3])[0] + W[3:]
     need = dhg - known
     rel = pts - c
     Amat = np.vstack([np.ones(nw), rel[:, 1], -rel[:, 0]])  # Fz, Mx, My of normal forces
@@ -353,7 +365,8 @@ def wheel_ground_reactions(mm, q_seed: np.ndarray, eta: np.ndarray, eta_dot: np.
     total[2] += normal.sum()
     total[3] += rel[:, 1] @ normal
     total[4] += -rel[:, 0] @ normal
-    return GroundReactions(lam[0::2].copy(), lam[1::2].copy(), normal, pts, heads, dhg - total)
+    return GroundReactions(lam[0::2].copy(), lam[1::2].copy(), normal, pts, heads, dhg - total, c.copy(), dhg,
+                           p_ee.copy())
 
 
 def kinetic_energy(mm, q_seed: np.ndarray, eta: np.ndarray) -> float:

@@ -339,7 +339,7 @@ def rolling_constraint_matrix(mm, q_pin: np.ndarray) -> np.ndarray:
         r = wi.spec.radius
         Jc = J[:3] + r * np.vstack([-J[4], J[3], np.zeros(model.nv)])  # + r e_z × ω
         axle = data.oMf[wi.center_frame].rotation[:, 1]
-        heading = np.cross(axle, np.array([0.0, 0.0, 1.0]))
+        heading = np.array([axle[1], -axle[0], 0.0])  # axle × e_z
         rows.append(heading @ Jc)
         rows.append(axle @ Jc)
     return np.array(rows)

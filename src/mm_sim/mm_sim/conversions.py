@@ -139,3 +139,24 @@ def msg_from_object_markers(t_ns: int, kind: str, x: np.ndarray, cells: np.ndarr
                         "scale": {"x": 0.06, "y": 0.06, "z": 0.06},
                         "color": {"r": 1.0, "g": 0.3, "b": 0.8, "a": 1.0}})
     return {"markers": markers}
+
+
+DIAGNOSTIC_ARRAY = "diagnostic_msgs/msg/DiagnosticArray"
+
+
+def msg_from_stability(vector: np.ndarray, labels: tuple[str, ...], wheel_names: list[str]) -> dict:
+    """std_msgs/Float64MultiArray of a stability report (layout: one dimension per scalar field, then
+    ``normal_forces:<wheels>``; see mm_controller.stability.StabilityReport.vector)."""
+    dims = [{"label": lab, "size": 1, "stride": 1} for lab in labels]
+    dims.append({"label": "normal_forces:" + ",".join(wheel_names), "size": len(wheel_names),
+                 "stride": len(wheel_names)})
+    return {"layout": {"dim": dims, "data_offset": 0}, "data": [float(x) for x in vector]}
+
+
+def msg_from_diagnostics(t_ns: int, statuses: list[dict]) -> dict:
+    """diagnostic_msgs/DiagnosticArray; ``statuses``: dicts with level (0 OK, 1 WARN, 2 ERROR), name,
+    message, hardware_id and values {key: value}."""
+    return {"header": {"stamp": stamp_from_ns(t_ns), "frame_id": ""},
+            "status": [{"level": int(st["level"]), "name": st["name"], "message": st["message"],
+                        "hardware_id": st["hardware_id"],
+                        "values": [{"key": k, "value": v} for k, v in st["values"].items()]} for st in statuses]}

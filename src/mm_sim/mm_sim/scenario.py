@@ -16,6 +16,8 @@ Schema (version 2; files without ``object`` — the Example 1 ones — stay vali
       pose: {xyz: [0.8, 0.0, 0.9], rpy: [0.0, 0.0, 1.5708]}   # world ← object [m, rad]
     coupling: cosim                  # in-process scheme: cosim (default) | monolithic | bare
     task: {type: hold}               # or {type: lift, height: 0.1, start: 0.5, duration: 2.0}  [m, s, s]
+    stability: {warn_fraction: 0.25, n_min_fraction: 0.10}   # optional: WARN below 25 % of a margin's
+                                     # static value; N_min = 10 % of each wheel's static load
     robots:
       - name: mm1                    # ROS namespace /mm1
         robot: ../robots/example1_tricycle.yaml   # relative to this file
@@ -161,6 +163,8 @@ class Scenario:
     object: ObjectEntry | None = None
     coupling: str = "cosim"
     task: Task = Task()
+    warn_fraction: float = 0.25      # stability: WARN below this fraction of a margin's static value
+    n_min_fraction: float = 0.10     # stability: N_min = this fraction of each wheel's static load
 
 
 def _reference(r: Reader) -> Reference:
@@ -306,6 +310,14 @@ def load_scenario(path: Path | str) -> Scenario:
             raise rates.error("publish_hz", f"1/publish_hz must be a multiple of physics_dt={dt}")
     rates.finish()
     coupling = r.string("coupling", "cosim", choices=("cosim", "monolithic", "bare"))
+    st = r.child("stability", {})
+    warn_fraction = st.number("warn_fraction", 0.25, positive=True)
+    n_min_fraction = st.number("n_min_fraction", 0.10, nonnegative=True)
+    if warn_fraction >= 1.0:
+        raise st.error("warn_fraction", f"must be below 1, got {warn_fraction}")
+    if n_min_fraction >= 1.0:
+        raise st.error("n_min_fraction", f"must be below 1, got {n_min_fraction}")
+    st.finish()
     task = _task(r.child("task", None))
     robots = []
     for i, rr in enumerate(r.children("robots")):
@@ -346,7 +358,8 @@ def load_scenario(path: Path | str) -> Scenario:
     elif task.kind != "hold":
         raise ConfigError(str(path), "task.type", "a lift task needs an object")
     r.finish()
-    return Scenario(name, str(path), duration, dt, sub, hz, tuple(robots), macro, control_hz, obj, coupling, task)
+    return Scenario(name, str(path), duration, dt, sub, hz, tuple(robots), macro, control_hz, obj, coupling, task,
+                    warn_fraction, n_min_fraction)
 
 
 def initial_state(mm, entry: RobotEntry) -> tuple[np.ndarray, np.ndarray]:

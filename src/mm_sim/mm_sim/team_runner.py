@@ -5,7 +5,11 @@ Topics (all stamped with sim time; frames ../shared/NOTES.md):
 /mmK/grasp_wrench (geometry_msgs/WrenchStamped: the wrench of the object on the end effector, world axes,
 at the grasp point), /object/pose (geometry_msgs/PoseStamped), /object/nodes (geometry_msgs/PoseArray),
 /object/utilization (std_msgs/Float64MultiArray, layout in conversions.msg_from_utilization),
-/object/markers (visualization_msgs/MarkerArray).
+/object/markers (visualization_msgs/MarkerArray), /object/desired_pose (geometry_msgs/PoseStamped: the task's
+object pose), /object/tracking_error (std_msgs/Float64MultiArray: [position error m, orientation error rad]),
+/mmK/stability (std_msgs/Float64MultiArray, layout in mm_controller.stability.StabilityReport.vector) and
+/diagnostics (diagnostic_msgs/DiagnosticArray, one status per robot).  Stability margins are evaluated at
+every control step; the messages carry the latest at the publish rate; every change of level is an event.
 """
 
 from __future__ import annotations
@@ -20,13 +24,18 @@ from mm_object_fem.limits import utilization
 from mm_object_fem.meshes import boundary_faces
 from mm_object_fem.model import object_pose
 
-from .conversions import (FLOAT64_MULTI_ARRAY, JOINT_STATE, MARKER_ARRAY, ODOMETRY, POSE_ARRAY, POSE_STAMPED,
-                          WRENCH_STAMPED, msg_from_joint_state, msg_from_nodes, msg_from_object_markers,
-                          msg_from_odometry, msg_from_pose, msg_from_utilization, msg_from_wrench)
+from mm_controller.stability import VECTOR_LABELS, StabilityReport, Thresholds, stability_margins
+
+from .conversions import (DIAGNOSTIC_ARRAY, FLOAT64_MULTI_ARRAY, JOINT_STATE, MARKER_ARRAY, ODOMETRY, POSE_ARRAY,
+                          POSE_STAMPED, WRENCH_STAMPED, msg_from_diagnostics, msg_from_joint_state, msg_from_nodes,
+                          msg_from_object_markers, msg_from_odometry, msg_from_pose, msg_from_stability,
+                          msg_from_utilization, msg_from_wrench)
 from .runner import joint_state_arrays
 from .scenario import Scenario
-from .team.assembly import build_team
+from .team.assembly import build_team, smooth_step
 from .team.coupled import TeamSimulation
+
+LEVELS = ("OK", "WARN", "ERROR")
 
 
 @dataclass
@@ -43,6 +52,10 @@ class TeamResult:
     object_pose: list = field(default_factory=list)    # (p (3,), R (3,3))
     utilization: list = field(default_factory=list)    # max utilization
     energy_balance: list = field(default_factory=list)  # E(t) − E(0) − W_actuators(t) [J]
+    tracking_error: list = field(default_factory=list)  # (position [m], orientation [rad]) vs the task
+    stability: list = field(default_factory=list)      # per publish instant: [StabilityReport per robot]
+    min_margins: dict = field(default_factory=dict)    # robot -> (min normal [N], min force angle, min ZMP margin)
+    events: list = field(default_factory=list)         # "t=… s mmK: LEVEL: message"
 
 
 def _topics(writer, team: TeamSimulation) -> None:
@@ -50,9 +63,49 @@ def _topics(writer, team: TeamSimulation) -> None:
         writer.add_topic(f"/{r.name}/odom", ODOMETRY)
         writer.add_topic(f"/{r.name}/joint_states", JOINT_STATE)
         writer.add_topic(f"/{r.name}/grasp_wrench", WRENCH_STAMPED)
+        writer.add_topic(f"/{r.name}/stability", FLOAT64_MULTI_ARRAY)
     for topic, kind in (("/object/pose", POSE_STAMPED), ("/object/nodes", POSE_ARRAY),
-                        ("/object/utilization", FLOAT64_MULTI_ARRAY), ("/object/markers", MARKER_ARRAY)):
+                        ("/object/utilization", FLOAT64_MULTI_ARRAY), ("/object/markers", MARKER_ARRAY),
+                        ("/object/desired_pose", POSE_STAMPED), ("/object/tracking_error", FLOAT64_MULTI_ARRAY),
+                        ("/diagnostics", DIAGNOSTIC_ARRAY)):
         writer.add_topic(topic, kind)
+
+
+class _Monitor:
+    """Stability margins of every robot at every control step, levels against the static start, events."""
+
+    def __init__(self, team: TeamSimulation, thresholds: Thresholds) -> None:
+        self.team, self.thresholds = team, thresholds
+        self.static = [self._report(r, None) for r in team.robots]
+        self.latest = list(self.static)
+        self.levels = [rep.level for rep in self.static]
+        self.min = {r.name: [np.inf, np.inf, np.inf] for r in team.robots}
+        self.events: list[str] = []
+        self.update()
+
+    def _report(self, r, static: StabilityReport | None) -> StabilityReport:
+        return stability_margins(r.mm, r.q, r.eta, r.eta_dot, r.u, r.load, static=static,
+                                 thresholds=self.thresholds, braked=True)
+
+    def update(self) -> None:
+        for k, r in enumerate(self.team.robots):
+            rep = self._report(r, self.static[k])
+            self.latest[k] = rep
+            m = self.min[r.name]
+            m[0], m[1], m[2] = min(m[0], rep.min_normal), min(m[1], rep.force_angle), min(m[2], rep.zmp_margin)
+            if rep.level != self.levels[k]:
+                self.events.append(f"t={self.team.t:.3f} s {r.name}: {LEVELS[rep.level]}: "
+                                   f"{'; '.join(rep.messages) or 'margins back above their thresholds'}")
+                self.levels[k] = rep.level
+
+
+def _desired_pose(res: "TeamResult", t: float) -> tuple[np.ndarray, np.ndarray]:
+    """The task's object pose: the start pose, raised by the lift profile."""
+    p0, R0 = res.object_pose[0]
+    task = res.scenario.task
+    if task.kind == "lift":
+        return p0 + np.array([0.0, 0.0, task.height * smooth_step(t, task.start, task.duration)]), R0
+    return p0, R0
 
 
 def run_team(scenario: Scenario, duration: float | None = None, record: Path | None = None,
@@ -73,21 +126,27 @@ def run_team(scenario: Scenario, duration: float | None = None, record: Path | N
         _topics(writer, team)
     E0 = team.energy()
     res = TeamResult(scenario, team, duration, 0.0, Path(record) if record is not None else None)
+    control_every = team.robots[0].control_every
     start = time.perf_counter()
+    monitor = _Monitor(team, Thresholds(scenario.warn_fraction, scenario.n_min_fraction))
     try:
         for k in range(n_steps + 1):
+            if k % control_every == 0 and k > 0:
+                monitor.update()
             if k % every == 0:
-                _sample(res, team, writer, E0, faces, width)
+                _sample(res, team, writer, E0, faces, width, monitor)
             if k < n_steps:
                 team.step()
     finally:
         if writer is not None:
             writer.close()
     res.wall_time = time.perf_counter() - start
+    res.min_margins = {k: tuple(v) for k, v in monitor.min.items()}
+    res.events = monitor.events
     return res
 
 
-def _sample(res: TeamResult, team: TeamSimulation, writer, E0: float, faces, width: float) -> None:
+def _sample(res: TeamResult, team: TeamSimulation, writer, E0: float, faces, width: float, monitor) -> None:
     t = team.t
     t_ns = int(round(t * 1e9))
     side = team.object
@@ -101,6 +160,11 @@ def _sample(res: TeamResult, team: TeamSimulation, writer, E0: float, faces, wid
     res.object_pose.append((p, R))
     res.utilization.append(util.max_value)
     res.energy_balance.append(team.energy() - E0 - team.actuator_work())
+    pd, Rd = _desired_pose(res, t)
+    err_p = float(np.linalg.norm(p - pd))
+    err_R = float(np.arccos(np.clip(0.5 * (np.trace(Rd.T @ R) - 1.0), -1.0, 1.0)))
+    res.tracking_error.append((err_p, err_R))
+    res.stability.append(list(monitor.latest))
     if writer is None:
         return
     for r, w in zip(team.robots, loads):
@@ -109,6 +173,20 @@ def _sample(res: TeamResult, team: TeamSimulation, writer, E0: float, faces, wid
         writer.write(f"/{r.name}/odom", msg_from_odometry(r.name, t_ns, r.q, v[:3], mm.spec.platform.com_height), t_ns)
         writer.write(f"/{r.name}/joint_states", msg_from_joint_state(t_ns, names, pos, vel, eff), t_ns)
         writer.write(f"/{r.name}/grasp_wrench", msg_from_wrench(t_ns, w), t_ns)
+    statuses = []
+    for r, rep in zip(team.robots, monitor.latest):
+        wheels = [wi.spec.name for wi in r.mm.wheels]
+        writer.write(f"/{r.name}/stability", msg_from_stability(rep.vector(), VECTOR_LABELS, wheels), t_ns)
+        values = {"min_normal_force_N": f"{rep.min_normal:.3f}", "normal_margin_N": f"{rep.normal_margin:.3f}",
+                  "friction_utilization": f"{rep.friction_utilization:.4f}",
+                  "force_angle_N_rad": f"{rep.force_angle:.3f}", "zmp_margin_m": f"{rep.zmp_margin:.4f}"}
+        statuses.append({"level": rep.level, "name": f"{r.name}/stability", "hardware_id": r.name,
+                         "message": "; ".join(rep.messages) or "margins OK", "values": values})
+    writer.write("/diagnostics", msg_from_diagnostics(t_ns, statuses), t_ns)
+    writer.write("/object/desired_pose", msg_from_pose(t_ns, pd, Rd), t_ns)
+    writer.write("/object/tracking_error", {"layout": {"dim": [{"label": "position_m,orientation_rad",
+                                                                 "size": 2, "stride": 2}]},
+                                            "data": [err_p, err_R]}, t_ns)
     writer.write("/object/pose", msg_from_pose(t_ns, p, R), t_ns)
     writer.write("/object/nodes", msg_from_nodes(t_ns, s.x, s.R), t_ns)
     writer.write("/object/utilization", msg_from_utilization(util.max_value, util.grasps, util.elements), t_ns)
@@ -134,7 +212,14 @@ def team_summary_lines(res: TeamResult) -> list[str]:
     for k, r in enumerate(team.robots):
         lines.append(f"  {r.name} holds {r.grasp!r}: vertical force {fz[-1, k]:.4f} N "
                      f"({100 * fz[-1, k] / max(fz[-1].sum(), 1e-12):.2f} %)")
+    for name, (n_min, alpha, zmp) in res.min_margins.items():
+        lines.append(f"  {name} stability minima: normal force {n_min:.1f} N, force-angle measure {alpha:.1f} N rad, "
+                     f"ZMP margin {zmp:.3f} m")
+    err = np.array(res.tracking_error)
+    lines.append(f"  object tracking error max {1e3 * err[:, 0].max():.2f} mm, {np.degrees(err[:, 1].max()):.3f} deg")
     lines.append(f"  energy balance |E - E0 - W_act| max {np.abs(res.energy_balance).max():.2e} J")
+    for ev in res.events:
+        lines.append(f"  event: {ev}")
     if res.bag is not None:
         lines.append(f"  bag: {res.bag}")
     return lines

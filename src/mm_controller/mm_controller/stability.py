@@ -1,0 +1,180 @@
+"""Stability margins of one mobile manipulator (seed 001 §5; definitions in ../shared/NOTES.md).
+
+From the state (q, η, η̇), the actuator efforts and the end-effector load W (world axes, at the ee point):
+
+- wheel ground reactions (``mm_dynamics.dynamics.wheel_ground_reactions``: tangential parts from the rolling
+  constraints, normals from the whole robot's momentum balance; least-norm where indeterminate);
+- the minimum normal force and its margin above N_min (default 10 % of each wheel's static load);
+- friction utilization max_j |F_t,j| / (η F_n,j) (> 1: the wheel skids; seed §5 with the √(1+η²) erratum,
+  written plainly |F_t| ≤ η F_n);
+- the force-angle stability measure of Papadopoulos & Rey (1996) with its moment term,
+  α = min_i θ_i ‖f_r‖ [N rad], θ_i > 0 while the net force line passes inside tip-over axis i;
+- the zero-moment point on the flat ground and its signed distance to the support polygon [m] (> 0 inside).
+
+f_r, n_r are the net force and moment on the robot other than the ground reactions (gravity, minus the rate
+of change of momentum, the end-effector load), taken at the whole robot's mass center p_c:
+f_r = m g + W_f − ḣ_lin,  n_r = (p_ee − p_c) × W_f + W_m − ḣ_ang (Pinocchio's centroidal momentum).
+With three wheels the normal forces are statically determinate, and a normal force, the force-angle measure
+and the ZMP margin all reach zero at the same instant (tested by a load sweep).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from mm_dynamics.dynamics import wheel_ground_reactions
+
+OK, WARN, ERROR = 0, 1, 2
+
+
+def support_polygon(points: np.ndarray) -> np.ndarray:
+    """Indices of the contact points on their convex hull in the ground plane, counterclockwise from above."""
+    xy = np.asarray(points, float)[:, :2]
+    order = sorted(range(len(xy)), key=lambda i: (xy[i, 0], xy[i, 1]))
+
+    def turn(o, a, b):
+        return (xy[a, 0] - xy[o, 0]) * (xy[b, 1] - xy[o, 1]) - (xy[a, 1] - xy[o, 1]) * (xy[b, 0] - xy[o, 0])
+
+    lower, upper = [], []
+    for i in order:
+        while len(lower) >= 2 and turn(lower[-2], lower[-1], i) <= 0.0:
+            lower.pop()
+        lower.append(i)
+    for i in reversed(order):
+        while len(upper) >= 2 and turn(upper[-2], upper[-1], i) <= 0.0:
+            upper.pop()
+        upper.append(i)
+    return np.array(lower[:-1] + upper[:-1])
+
+
+def _cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    return np.array([a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]])
+
+
+def force_angle_measure(contacts: np.ndarray, p_c: np.ndarray, f_r: np.ndarray, n_r: np.ndarray
+                        ) -> tuple[float, np.ndarray]:
+    """Papadopoulos–Rey force-angle measure α = min_i θ_i ‖f_r‖ [N rad] and the angles θ_i [rad].
+
+    contacts : (n, 3) ground-contact points in support-polygon order (counterclockwise from above).
+    Tip-over axis i runs along â_i = (p_{i+1} − p_i)/‖·‖; l_i = (I − â_iâ_iᵀ)(p_{i+1} − p_c) is the axis
+    normal through p_c; the moment about the axis, n_i = â_iâ_iᵀ n_r, is replaced by the couple
+    f_i* = (I − â_iâ_iᵀ) f_r + (l̂_i × n_i)/‖l_i‖; θ_i is the angle from l_i to f_i*, positive when f_i*
+    turns from l_i towards the inside of the polygon ((l̂_i × f̂_i*)·â_i > 0).
+    """
+    n = len(contacts)
+    theta = np.zeros(n)
+    for i in range(n):
+        p0, p1 = contacts[i], contacts[(i + 1) % n]
+        a = (p1 - p0) / np.linalg.norm(p1 - p0)
+        r = p1 - p_c
+        l = r - a * (a @ r)
+        ln = np.linalg.norm(l)
+        lh = l / ln
+        f_star = f_r - a * (a @ f_r) + _cross(lh, a * (a @ n_r)) / ln
+        fh = f_star / np.linalg.norm(f_star)
+        sign = 1.0 if _cross(lh, fh) @ a >= 0.0 else -1.0
+        theta[i] = sign * np.arccos(min(1.0, max(-1.0, float(fh @ lh))))
+    return float(theta.min() * np.linalg.norm(f_r)), theta
+
+
+def zero_moment_point(p_c: np.ndarray, f_r: np.ndarray, n_r: np.ndarray) -> np.ndarray:
+    """Point of the ground plane z = 0 about which (f_r, n_r at p_c) has no horizontal moment [m]."""
+    fz = f_r[2]
+    return np.array([p_c[0] - (n_r[1] + p_c[2] * f_r[0]) / fz,
+                     p_c[1] - (p_c[2] * f_r[1] - n_r[0]) / fz, 0.0])
+
+
+def polygon_margin(polygon_xy: np.ndarray, p_xy: np.ndarray) -> float:
+    """Signed distance [m] from p to the nearest edge of a counterclockwise convex polygon (> 0 inside)."""
+    d = np.inf
+    n = len(polygon_xy)
+    for i in range(n):
+        a, b = polygon_xy[i], polygon_xy[(i + 1) % n]
+        e = (b - a) / np.linalg.norm(b - a)
+        inward = np.array([-e[1], e[0]])
+        d = min(d, float((p_xy - a) @ inward))
+    return d
+
+
+@dataclass
+class StabilityReport:
+    """Margins of one robot at one instant (units in the field comments)."""
+
+    normal: np.ndarray              # (w,) wheel normal forces [N], wheel order of the robot file
+    tangential: np.ndarray          # (w,) horizontal ground-force magnitudes [N]
+    friction_utilization: float     # max_j |F_t| / (η F_n) [-] (inf when a wheel is unloaded)
+    min_normal: float               # [N]
+    normal_margin: float            # min_j (F_n,j − N_min,j) [N]
+    force_angle: float              # α [N rad]
+    zmp: np.ndarray                 # (3,) [m], world
+    zmp_margin: float               # signed distance to the support polygon [m]
+    level: int = OK                 # OK / WARN / ERROR
+    messages: list[str] = field(default_factory=list)
+
+    def vector(self) -> np.ndarray:
+        """Layout of /mmK/stability (std_msgs/Float64MultiArray): [level, min normal force, normal margin,
+        friction utilization, force-angle measure, ZMP margin, ZMP x, ZMP y, normal force of every wheel]."""
+        return np.concatenate([[self.level, self.min_normal, self.normal_margin, self.friction_utilization,
+                                self.force_angle, self.zmp_margin, self.zmp[0], self.zmp[1]], self.normal])
+
+
+VECTOR_LABELS = ("level", "min_normal_force", "normal_margin", "friction_utilization", "force_angle",
+                 "zmp_margin", "zmp_x", "zmp_y")
+
+
+@dataclass(frozen=True)
+class Thresholds:
+    """WARN when a margin falls below ``warn_fraction`` of its static value (ERROR at zero: tipping, a
+    non-positive force-angle measure or ZMP margin, or friction utilization ≥ 1)."""
+
+    warn_fraction: float = 0.25
+    n_min_fraction: float = 0.10     # N_min = this fraction of each wheel's static load
+
+
+def stability_margins(mm, q_seed: np.ndarray, eta: np.ndarray, eta_dot: np.ndarray, u: np.ndarray,
+                      ee_wrench: np.ndarray | None = None, static: "StabilityReport | None" = None,
+                      thresholds: Thresholds = Thresholds(), braked: bool = False) -> StabilityReport:
+    """All margins of one robot at one state; ``static`` (the report at the static start) sets N_min and the
+    WARN levels (without it N_min = 0 and only ERROR is judged).  ``braked``: the wheels are locked, so the
+    longitudinal forces are brake reactions (found with the lateral ones from the platform's balance)."""
+    gr = wheel_ground_reactions(mm, q_seed, eta, eta_dot, u, ee_wrench, braked=braked)
+    tang = np.hypot(gr.longitudinal, gr.lateral)
+    normal = gr.normal
+    eta_f = mm.spec.platform.friction
+    with np.errstate(divide="ignore", invalid="ignore"):
+        fu = np.where(normal > 0.0, tang / (eta_f * normal), np.inf)
+    W = np.zeros(6) if ee_wrench is None else np.asarray(ee_wrench, float)
+    c = gr.com  # f_r, n_r from the momentum rate the ground reactions were solved with (same quantities)
+    f_r = mm.data.mass[0] * mm.model.gravity.linear + W[:3] - gr.momentum_rate[:3]
+    n_r = W[3:] + _cross(gr.ee_point - c, W[:3]) - gr.momentum_rate[3:]
+    order = support_polygon(gr.contact_points)
+    pts = gr.contact_points[order]
+    alpha, _ = force_angle_measure(pts, c, f_r, n_r)
+    z = zero_moment_point(c, f_r, n_r)
+    zm = polygon_margin(pts[:, :2], z[:2])
+    n_min = np.zeros_like(normal) if static is None else thresholds.n_min_fraction * static.normal
+    rep = StabilityReport(normal, tang, float(fu.max()), float(normal.min()), float((normal - n_min).min()),
+                          alpha, z, zm)
+    names = [w.spec.name for w in mm.wheels]
+    if normal.min() <= 0.0:
+        rep.level = ERROR
+        rep.messages.append(f"tipping: wheel {names[int(np.argmin(normal))]} normal force {normal.min():.1f} N <= 0")
+    if alpha <= 0.0 or zm <= 0.0:
+        rep.level = ERROR
+        rep.messages.append(f"force-angle measure {alpha:.2f} N rad, ZMP margin {zm:.3f} m")
+    if rep.friction_utilization >= 1.0:
+        rep.level = ERROR
+        rep.messages.append(f"skid: friction utilization {rep.friction_utilization:.2f}")
+    if static is not None and rep.level == OK:
+        w = thresholds.warn_fraction
+        low = [name for name, val, ref in (("normal margin", rep.normal_margin, static.normal_margin),
+                                           ("force-angle measure", alpha, static.force_angle),
+                                           ("ZMP margin", zm, static.zmp_margin)) if val < w * ref]
+        if rep.normal_margin <= 0.0:
+            low.append(f"normal force below N_min ({rep.min_normal:.1f} N)")
+        if low:
+            rep.level = WARN
+            rep.messages.append("low " + ", ".join(low))
+    return rep
