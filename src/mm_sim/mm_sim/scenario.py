@@ -124,10 +124,14 @@ class ObjectEntry:
 
 @dataclass(frozen=True)
 class Task:
-    kind: str = "hold"               # "hold" | "lift"
+    kind: str = "hold"               # "hold" | "lift" | "carry"
     height: float = 0.0              # [m] lift height of every grasp (world z)
-    start: float = 0.0               # [s]
-    duration: float = 1.0            # [s] of the (quintic) lift profile
+    start: float = 0.0               # [s] lift: start; carry: the initial hold
+    duration: float = 1.0            # [s] of the (quintic) lift / set-down profile
+    speed: float = 0.3               # carry: maximum object speed [m/s]
+    ramp: float = 2.0                # carry: speed ramp time [s]
+    transition: float = 0.5          # carry: clothoid length into and out of every turn [m]
+    path: tuple = ()                 # carry: ("straight", L) | ("turn", angle [rad, + left], radius [m])
 
 
 @dataclass(frozen=True)
@@ -267,15 +271,47 @@ def _object(r: Reader | None, base: Path) -> ObjectEntry | None:
     return ObjectEntry(path, xyz, rpy)
 
 
+def _path(r: Reader) -> tuple:
+    raw = r.raw("path")
+    if not isinstance(raw, list) or not raw:
+        raise r.error("path", "expected a list of segments: {straight: L} or {turn: degrees, radius: R}")
+    segs = []
+    for i, item in enumerate(raw):
+        seg = Reader(item, r.source, r.key(f"path[{i}]"))
+        if seg.has("straight"):
+            segs.append(("straight", seg.number("straight", positive=True)))
+        else:
+            angle = seg.number("turn")
+            if angle == 0.0:
+                raise seg.error("turn", "a turn needs a non-zero angle [deg]")
+            segs.append(("turn", math.radians(angle), seg.number("radius", positive=True)))
+        seg.finish()
+    return tuple(segs)
+
+
 def _task(r: Reader | None) -> Task:
     if r is None:
         return Task()
-    kind = r.string("type", "hold", choices=("hold", "lift"))
+    kind = r.string("type", "hold", choices=("hold", "lift", "carry"))
     if kind == "hold":
         r.finish()
         return Task()
-    t = Task("lift", r.number("height"), r.number("start", 0.0, nonnegative=True),
-             r.number("duration", positive=True))
+    if kind == "lift":
+        t = Task("lift", r.number("height"), r.number("start", 0.0, nonnegative=True),
+                 r.number("duration", positive=True))
+    else:
+        t = Task("carry", r.number("lift", 0.2), r.number("hold", 2.0, nonnegative=True),
+                 r.number("lift_time", 2.0, positive=True), r.number("speed", 0.3, positive=True),
+                 r.number("ramp", 2.0, positive=True), r.number("transition", 0.5, positive=True), _path(r))
+        from mm_controller.trajectory import PathSpec, PlanarPath
+
+        try:
+            length = PlanarPath(PathSpec(t.path, t.transition)).length
+        except ValueError as exc:
+            raise r.error("path", str(exc)) from None
+        if length < t.speed * t.ramp:
+            raise r.error("path", f"the path ({length:.2f} m) is shorter than the speed ramps need "
+                                  f"({t.speed * t.ramp:.2f} m)")
     r.finish()
     return t
 
@@ -328,13 +364,23 @@ def load_scenario(path: Path | str) -> Scenario:
         spec = load_robot_spec(robot_path, rname)
         initial = _initial(rr.child("initial", None), spec)
         grasp = _grasp(rr.child("grasp", None))
-        control = _control(rr.child("control"), spec)
+        if task.kind == "carry":
+            if rr.has("control"):
+                raise rr.error("control", "a carry task is driven by the team controller; remove the robot's "
+                                          "own control section")
+            control = ControlSpec("team")
+        else:
+            control = _control(rr.child("control"), spec)
         if obj is not None and grasp is None:
             raise rr.error("grasp", "every robot of a scenario with an object needs a grasp")
         if obj is None and grasp is not None:
             raise rr.error("grasp", "a grasp needs an object section in the scenario")
-        if grasp is not None and control.kind != "hold":
+        if grasp is not None and control.kind not in ("hold", "team"):
             raise rr.error("control.type", "robots holding the object use control type 'hold'")
+        if task.kind == "carry" and (spec.arm is None or not spec.platform.steering_groups
+                                     or len(spec.platform.mobility) != 1):
+            raise rr.error("robot", "the carry controller drives car-like bases (one mobility speed and a "
+                                    "steering group) with an arm")
         rr.finish()
         robots.append(RobotEntry(rname, spec, initial, control, grasp, i))
     names = [e.name for e in robots]
@@ -356,7 +402,9 @@ def load_scenario(path: Path | str) -> Scenario:
                                   f"region {e.grasp.region!r} is held by two robots")
             used.add(e.grasp.region)
     elif task.kind != "hold":
-        raise ConfigError(str(path), "task.type", "a lift task needs an object")
+        raise ConfigError(str(path), "task.type", f"a {task.kind} task needs an object")
+    if task.kind == "carry" and len({round(e.initial.yaw, 9) for e in robots}) != 1:
+        raise ConfigError(str(path), "robots", "a carry formation needs every robot at the same initial yaw")
     r.finish()
     return Scenario(name, str(path), duration, dt, sub, hz, tuple(robots), macro, control_hz, obj, coupling, task,
                     warn_fraction, n_min_fraction)

@@ -92,6 +92,8 @@ def build_team(scenario: Scenario, scheme: str | None = None, *, lossless: bool 
     ga = GeneralizedAlpha(obj, scenario.macro_step, grasped=regions, tol=tol)
     frames = {g: GraspMotion(obj.grasp_points[g], np.eye(3), *(np.zeros(3),) * 4) for g in regions}
     s0, G0 = ga.static_state(frames)
+    if scenario.task.kind == "carry":
+        return _carry_team(scenario, scheme, obj, ga, s0, G0, setups, substeps, control_every)
     robots = []
     for e, mm, q, eta, q_lift, _ in setups:
         qa = q[mm.seed_arm0:].copy()
@@ -104,3 +106,53 @@ def build_team(scenario: Scenario, scheme: str | None = None, *, lossless: bool 
         robots.append(side_k)
     side = ObjectSide(ga, s0, "cosim" if scheme == "monolithic" else scheme)
     return TeamSimulation(robots, side, scheme)
+
+
+def _carry_team(scenario: Scenario, scheme: str, obj, ga, s0, G0, setups, substeps: int,
+                control_every: int) -> TeamSimulation:
+    """Free (unbraked) bases driven by the centralized augmented-object controller along the task's path."""
+    from mm_controller.team_control import CarryController, RobotTaskFrame
+    from mm_controller.trajectory import CarryTask, PathSpec, PlanarPath
+    from mm_dynamics.dynamics import ee_motion
+    from mm_object_fem.grasp import condensed_at_grasps
+
+    task = scenario.task
+    R_o0, p_o0 = obj.pose
+    regions = [e.grasp.region for e, *_ in setups]
+    frames, axles = [], []
+    for e, mm, q, eta, _, _ in setups:
+        fixed = [w for w in e.spec.wheels if w.kind == "fixed"]
+        steered = [w for w in e.spec.wheels if w.kind == "steered"]
+        ax = float(np.mean([w.position[0] for w in fixed]))
+        c, sn = math.cos(q[2]), math.sin(q[2])
+        axles.append(np.array([q[0] + c * ax, q[1] + sn * ax]))
+        ee = ee_motion(mm, q, eta)
+        frames.append((e, mm, q, ax, float(np.mean([w.position[0] for w in steered])) - ax, ee))
+    yaw0 = float(setups[0][2][2])
+    F0 = (*np.mean(axles, axis=0), yaw0)
+    RF0T = rpy_matrix((0.0, 0.0, yaw0)).T
+    robots_cfg, p_ref, R_ref = [], [], []
+    for (e, mm, q, ax, wheelbase, ee), axle in zip(frames, axles):
+        robots_cfg.append(RobotTaskFrame(mm, R_o0.T @ (ee.p - p_o0), R_o0.T @ ee.R,
+                                         (RF0T @ np.array([*(axle - F0[:2]), 0.0]))[:2], ax, wheelbase,
+                                         q[mm.seed_arm0:].copy()))
+        p_ref.append(ee.p)
+        R_ref.append(ee.R)
+    cond = condensed_at_grasps(obj)
+    order = np.concatenate([np.arange(6 * cond.names.index(g), 6 * cond.names.index(g) + 6) for g in regions])
+    M0, C0, K0 = (X[np.ix_(order, order)] for X in (cond.M0, cond.C0, cond.K0))
+    f_g = np.asarray(cond.Psi.T @ ga.f_gravity).ravel()[order]
+    path = PlanarPath(PathSpec(task.path, task.transition))
+    carry = CarryTask(path, p_o0, R_o0, F0, hold=task.start, lift=task.height, lift_time=task.duration,
+                      speed=task.speed, ramp=task.ramp)
+    ctrl = CarryController(robots_cfg, (M0, C0, K0), f_g, np.array(p_ref), np.array(R_ref), carry)
+    robots = []
+    for e, mm, q, eta, _, _ in setups:
+        side_k = RobotSide(e.name, e.grasp.region, mm, q, eta, None, None, scenario.macro_step, substeps,
+                           control_every)
+        side_k.load = -G0[e.grasp.region]
+        robots.append(side_k)
+    side = ObjectSide(ga, s0, "cosim" if scheme == "monolithic" else scheme)
+    team = TeamSimulation(robots, side, scheme, controller=ctrl)
+    team.task = carry
+    return team

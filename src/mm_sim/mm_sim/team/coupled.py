@@ -29,14 +29,15 @@ class CouplingDiverged(FloatingPointError):
 
 class TeamSimulation:
     """Parameters: robots (RobotSide, in grasp order), object side, scheme; tol [N, N m] and max_iter of
-    the monolithic interface Newton."""
+    the monolithic interface Newton; an optional team controller (it then sets every robot's efforts)."""
 
     def __init__(self, robots: list[RobotSide], obj: ObjectSide, scheme: str = "cosim",
-                 tol: float = 1e-4, max_iter: int = 40) -> None:
+                 tol: float = 1e-4, max_iter: int = 40, controller=None) -> None:
         if scheme not in SCHEMES:
             raise ValueError(f"coupling scheme must be one of {SCHEMES}, got {scheme!r}")
         self.robots, self.object, self.scheme = robots, obj, scheme
         self.tol, self.max_iter = tol, max_iter
+        self.controller = controller  # team controller: (t, [(q, η)]) -> [u], at the robots' control rate
         self.n = 0
         self.interface_iterations = 0
 
@@ -45,6 +46,9 @@ class TeamSimulation:
         return self.robots[0].t
 
     def step(self) -> None:
+        if self.controller is not None and self.n % self.robots[0].control_every == 0:
+            for r, u in zip(self.robots, self.controller(self.t, [(r.q, r.eta) for r in self.robots])):
+                r.u = u
         records = [r.exchange() for r in self.robots]
         if self.scheme == "monolithic":
             self._monolithic(records)

@@ -11,7 +11,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from mm_dynamics.dynamics import (EndEffectorMotion, ee_motion, forward_dynamics, kinetic_energy,
+from mm_dynamics.dynamics import (EndEffectorMotion, actuator_names, ee_motion, forward_dynamics, kinetic_energy,
                                   operational_space, potential_energy)
 from mm_dynamics.integrator import rk4_step
 
@@ -36,7 +36,8 @@ class RobotSide:
     ----------
     name : ROS namespace (``mm1``); grasp : object region held.
     mm : MobileManipulator; q, eta : initial state (seed coordinates, reduced speeds).
-    controller : callable (t, q, η) -> u, sampled every ``control_every`` macro steps and held.
+    controller : callable (t, q, η) -> u, sampled every ``control_every`` macro steps and held; None when a
+        team controller sets ``u`` (TeamSimulation).
     free : slice of η that moves (braked platform: the arm speeds).
     macro_step [s], substeps : RK4 steps per macro step.
     """
@@ -50,7 +51,7 @@ class RobotSide:
         self.h, self.substeps, self.control_every = macro_step, substeps, control_every
         self.n = 0
         self.work = 0.0            # actuator work since the start [J]
-        self.u = controller(0.0, self.q, self.eta)
+        self.u = controller(0.0, self.q, self.eta) if controller is not None else np.zeros(len(actuator_names(mm)))
         self.load = np.zeros(6)    # wrench of the object on the end effector over the last step
 
     @property
@@ -60,7 +61,7 @@ class RobotSide:
     def exchange(self) -> RobotExchange:
         """Sample the controller if due and report the operational-space model at t_n."""
         mm = self.mm
-        if self.n % self.control_every == 0:
+        if self.controller is not None and self.n % self.control_every == 0:
             self.u = self.controller(self.t, self.q, self.eta)
         osp = operational_space(mm, self.q, self.eta, self.free)
         force = osp.actuator_force(mm, self.u) - osp.mu - osp.nu

@@ -1,0 +1,168 @@
+"""Centralized augmented-object controller for a team carrying one object (seed 001 §4, eqs. 21 and 23).
+
+Every control step, from the robots' states (q_k, η_k):
+
+1. Desired grasp motion.  The task gives the object frame's pose, twist and acceleration; each grasp rides
+   rigidly on it (offset and orientation from the start): P_d,k, Ṗ_d,k, P̈_d,k.
+2. Global operational space.  Commanded grasp accelerations a*_k = P̈_d,k + K_d ė_k + K_p e_k (position
+   error and rotation-vector error, world axes), and the augmented-object model (eq. 23, read as in
+   ../shared/NOTES.md, co-rotated) gives F⊕ = Λ⊕ a* + μ⊕ + ν⊕ − F_g, with F_g the object's weight condensed
+   at the grasps (Ψᵀ f_g).  Block k of F⊕ is robot k's operational force F_k: its own Λ_k a*_k + μ_k + ν_k
+   plus its share of the object's inertia and weight (the object's elastic and damping terms are not fed
+   forward, see ``CarryController.__init__``).
+3. Redundancy.  Γ_k = J_kᵀ F_k + N_kᵀ Γ0_k in the reduced coordinates η (eq. 20), N_k = I − J̄_k J_k the
+   dynamically consistent null space.  Γ0_k = Q_k η̇0_k + f_k + g_k drives the base: its mobility speed
+   towards the formation's speed, its steering towards the angle of the formation's curvature at the robot's
+   rear axle, with path-tracking feedback, and holds the arm posture in what is left.
+4. Actuators.  u_k solves B_k u_k = Γ_k (least norm: redundant drive wheels share the torque).
+
+The bases follow the object on paths their rolling constraints allow: the formation frame F moves along the
+task's path and every robot's rear-axle midpoint keeps its place in F (trajectory.CarryTask).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+import pinocchio as pin
+
+from mm_dynamics.dynamics import actuator_names, ee_motion, operational_space, reduced_input
+
+from .augmented import augmented_object_model
+from .trajectory import CarryTask
+
+
+@dataclass(frozen=True)
+class CarryGains:
+    """Grasp-space gains [1/s², 1/s] (acceleration units: the model scales them), base and posture gains."""
+
+    kp: float = 100.0            # grasp position and orientation
+    kd: float = 20.0
+    k_speed: float = 2.0         # mobility speed [1/s]
+    kp_steer: float = 25.0       # steering angle [1/s²]
+    kd_steer: float = 10.0       # [1/s]
+    k_along: float = 1.0         # path tracking: along-track error → speed [1/s]
+    k_lateral: float = 1.0       # lateral error → curvature [1/m²]
+    k_heading: float = 2.0       # heading error → curvature [1/m]
+    kp_posture: float = 4.0      # arm posture in the null space [1/s²]
+    kd_posture: float = 4.0
+    steer_limit: float = 0.8     # [rad]
+
+
+@dataclass
+class RobotTaskFrame:
+    """What the controller keeps of robot k: its model, the grasp's place on the object, the rear-axle
+    midpoint's place in the formation frame, the steering geometry and the arm posture."""
+
+    mm: object
+    r_grasp: np.ndarray        # grasp point in the object frame at the start [m]
+    R_grasp: np.ndarray        # end-effector orientation relative to the object's at the start
+    axle_in_F: np.ndarray      # rear-axle midpoint in F [m] (x, y)
+    axle_in_v: float           # x of the rear-axle midpoint in {v} [m]
+    wheelbase: float           # [m] from the rear axle to the steered wheel
+    q_arm0: np.ndarray         # posture [rad]
+
+
+def _log3(R: np.ndarray) -> np.ndarray:
+    return pin.log3(R)
+
+
+class CarryController:
+    """u_k for every robot (order of ``robots``) at time t from their states; see the module docstring.
+
+    condensed : (M0, C0, K0) of the object at the grasps (grasp order = robot order, world axes at the start)
+    f_grasp_gravity : (6m,) the object's weight condensed at the grasps (Ψᵀ f_g) [N, N m]
+    p_ref, R_ref : grasp positions / orientations at the start (the condensation's reference)
+    """
+
+    def __init__(self, robots: list[RobotTaskFrame], condensed, f_grasp_gravity: np.ndarray,
+                 p_ref: np.ndarray, R_ref: np.ndarray, task: CarryTask, gains: CarryGains = CarryGains()) -> None:
+        self.robots, self.task, self.gains = robots, task, gains
+        # only the object's inertia (M0) and weight are fed forward: a sampled cancellation of its elastic
+        # and damping forces (K0 δP, C0 Ṗ; K0 of the beam's grasp-to-grasp tie ~ 10⁶ N/m) at the control rate
+        # destabilizes the loop (measured: two_mm_beam_carry diverges within 0.6 s with them, and with every
+        # feedback gain at zero); the stiff tie is left to act passively.
+        self.M0 = condensed[0]
+        self.C0 = np.zeros_like(condensed[1])
+        self.K0 = np.zeros_like(condensed[2])
+        self.f_g = np.asarray(f_grasp_gravity, float)
+        self.p_ref, self.R_ref = np.asarray(p_ref, float), np.asarray(R_ref, float)
+
+    # -------------------------------------------------------------- per robot pieces
+    def desired_grasp(self, r: RobotTaskFrame, t: float):
+        """(p, R, v, w, a, al) of robot r's grasp at time t."""
+        o = self.task.object_motion(t)
+        rw = o.R @ r.r_grasp
+        wxr = np.cross(o.w, rw)
+        return (o.p + rw, o.R @ r.R_grasp, o.v + wxr, o.w,
+                o.a + np.cross(o.al, rw) + np.cross(o.w, wxr), o.al)
+
+    def _base_reference(self, r: RobotTaskFrame, t: float, q: np.ndarray) -> tuple[float, float, float]:
+        """(ξ_ref [m/s], ξ̇_ff [m/s²], φ_ref [rad]) for a car-like base following its place in the formation."""
+        g = self.gains
+        F, sd, k = self.task.formation(t)
+        rax = F.R @ np.array([r.axle_in_F[0], r.axle_in_F[1], 0.0])
+        v_ax = F.v + np.cross(F.w, rax)
+        a_ax = F.a + np.cross(F.al, rax) + np.cross(F.w, np.cross(F.w, rax))
+        heading = F.R[:, 0]
+        xi_ff = float(v_ax @ heading)
+        xi_dot_ff = float(a_ax @ heading)
+        kappa_ff = F.w[2] / xi_ff if abs(xi_ff) > 1e-6 else 0.0
+        # tracking errors of the rear-axle midpoint in the robot's frame
+        x, y, th = q[0], q[1], q[2]
+        c, s = math.cos(th), math.sin(th)
+        p_ax = np.array([x + c * r.axle_in_v, y + s * r.axle_in_v])
+        p_d = (F.p + rax)[:2]
+        e = p_d - p_ax
+        e_along, e_lat = c * e[0] + s * e[1], -s * e[0] + c * e[1]
+        yaw_d = math.atan2(F.R[1, 0], F.R[0, 0])
+        e_th = math.atan2(math.sin(yaw_d - th), math.cos(yaw_d - th))
+        xi_ref = xi_ff * math.cos(e_th) + g.k_along * e_along
+        kappa = kappa_ff + g.k_lateral * e_lat + g.k_heading * math.sin(e_th)
+        moving = abs(xi_ff) > 1e-3
+        phi = math.atan(r.wheelbase * kappa) if moving else math.atan(r.wheelbase * kappa_ff)
+        return xi_ref, xi_dot_ff, float(np.clip(phi, -g.steer_limit, g.steer_limit))
+
+    def __call__(self, t: float, states: list[tuple[np.ndarray, np.ndarray]]) -> list[np.ndarray]:
+        g = self.gains
+        m = len(self.robots)
+        osps, a_star = [], np.zeros(6 * m)
+        p_now, R_now, Pdot = np.zeros((m, 3)), np.zeros((m, 3, 3)), np.zeros(6 * m)
+        for k, (r, (q, eta)) in enumerate(zip(self.robots, states)):
+            osp = operational_space(r.mm, q, eta)
+            ee = ee_motion(r.mm, q, eta)
+            pd, Rd, vd, wd, ad, ald = self.desired_grasp(r, t)
+            e_p, e_r = pd - ee.p, _log3(Rd @ ee.R.T)
+            a_star[6 * k:6 * k + 3] = ad + g.kd * (vd - ee.v) + g.kp * e_p
+            a_star[6 * k + 3:6 * k + 6] = ald + g.kd * (wd - ee.w) + g.kp * e_r
+            p_now[k], R_now[k] = ee.p, ee.R
+            Pdot[6 * k:6 * k + 6] = np.concatenate([ee.v, ee.w])
+            osps.append(osp)
+        aug = augmented_object_model(self.M0, self.C0, self.K0, self.p_ref, self.R_ref, p_now, R_now, Pdot,
+                                     [(o.Lambda, o.mu, o.nu, np.zeros(6)) for o in osps], F_i=self.f_g)
+        F_all = aug.Lambda @ a_star + aug.mu + aug.nu - aug.F
+        out = []
+        for k, (r, (q, eta)) in enumerate(zip(self.robots, states)):
+            out.append(self._actuators(r, osps[k], q, eta, F_all[6 * k:6 * k + 6], t))
+        return out
+
+    def _actuators(self, r: RobotTaskFrame, osp, q, eta, F: np.ndarray, t: float) -> np.ndarray:
+        g = self.gains
+        mm = r.mm
+        rd = osp.reduced
+        n = mm.n_eta
+        xi_ref, xi_dot_ff, phi_ref = self._base_reference(r, t, q)
+        ed0 = np.zeros(n)
+        ed0[0] = xi_dot_ff + g.k_speed * (xi_ref - eta[0])
+        for j in range(mm.n_groups):
+            ie, iq = mm.n_mobility + j, 3 + j
+            ed0[ie] = g.kp_steer * (phi_ref - q[iq]) - g.kd_steer * eta[ie]
+        ed0[mm.eta_arm0:] = g.kp_posture * (r.q_arm0 - q[mm.seed_arm0:]) - g.kd_posture * eta[mm.eta_arm0:]
+        Gam0 = rd.Q @ ed0 + rd.f + rd.g
+        N_T = np.eye(n) - osp.J.T @ osp.Jbar.T
+        Gam = osp.J.T @ F + N_T @ Gam0
+        n_u = len(actuator_names(mm))
+        B = np.column_stack([reduced_input(mm, rd.S, e) for e in np.eye(n_u)])
+        return np.linalg.lstsq(B, Gam, rcond=None)[0]

@@ -1,0 +1,180 @@
+"""Desired object motion for a carry task: hold, lift, carry along a planar path, set down.
+
+The team moves as a rigid formation: a formation frame F on the ground (x, y, yaw) runs along the path and
+the object rides on it at the formation offset, raised by the lift profile.  The path is straight segments
+and turns whose curvature ramps linearly (clothoid transitions, so the steering angle of a car-like base
+changes at a finite rate); for robots abreast with their rear axles on F's lateral line, the formation's
+instantaneous rotation center lies on every rear-axle line, so each base can follow its share of the
+motion without side slip (seed 001 §2 no-skid).  Along the path the speed follows a smooth trapezoid:
+quintic ramps of duration ``ramp`` up to ``speed`` [m/s] and back to rest.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+
+def quintic(u: float) -> tuple[float, float, float]:
+    """s(u), s'(u), s''(u) of the quintic 0 → 1 on u ∈ [0, 1] (zero end slopes and curvatures)."""
+    u = min(max(u, 0.0), 1.0)
+    return (u ** 3 * (10 - 15 * u + 6 * u * u), 30 * u * u * (1 - u) ** 2, 60 * u * (1 - u) * (1 - 2 * u))
+
+
+@dataclass(frozen=True)
+class PathSpec:
+    """A planar path: ``segments`` of ("straight", length [m]) or ("turn", angle [rad, + left], radius [m]),
+    every turn entered and left through clothoids of length ``transition`` [m]."""
+
+    segments: tuple
+    transition: float = 0.5
+
+
+class PlanarPath:
+    """Arc-length parametrized path from the origin along +x: pose(s) = (x, y, yaw), curvature κ(s)."""
+
+    def __init__(self, spec: PathSpec, ds: float = 1e-3) -> None:
+        knots = [0.0]   # curvature is piecewise linear between knots (s, κ)
+        kappas = [0.0]
+        for seg in spec.segments:
+            if seg[0] == "straight":
+                knots.append(knots[-1] + float(seg[1]))
+                kappas.append(0.0)
+            else:
+                angle, radius = float(seg[1]), float(seg[2])
+                k = math.copysign(1.0 / radius, angle)
+                lt = spec.transition
+                arc = abs(angle) * radius - lt  # the clothoids each turn half their length's worth
+                if arc < 0.0:
+                    raise ValueError(f"turn of {math.degrees(angle):.0f} deg at radius {radius} m is too short "
+                                     f"for transitions of {lt} m")
+                knots += [knots[-1] + lt, knots[-1] + lt + arc, knots[-1] + 2 * lt + arc]
+                kappas += [k, k, 0.0]
+        self.knots, self.kappas = np.array(knots), np.array(kappas)
+        self.length = float(knots[-1])
+        n = max(2, int(math.ceil(self.length / ds)) + 1)
+        self.s = np.linspace(0.0, self.length, n)
+        k = np.interp(self.s, self.knots, self.kappas)
+        h = np.diff(self.s)
+        yaw = np.concatenate([[0.0], np.cumsum(0.5 * h * (k[1:] + k[:-1]))])
+        # positions by Simpson-accurate integration of the heading (midpoint yaw from the exact quadratic)
+        ymid = yaw[:-1] + h * (3.0 * k[:-1] + k[1:]) / 8.0  # exact: κ is linear on each interval
+        cx = h / 6.0 * (np.cos(yaw[:-1]) + 4.0 * np.cos(ymid) + np.cos(yaw[1:]))
+        cy = h / 6.0 * (np.sin(yaw[:-1]) + 4.0 * np.sin(ymid) + np.sin(yaw[1:]))
+        self.x = np.concatenate([[0.0], np.cumsum(cx)])
+        self.y = np.concatenate([[0.0], np.cumsum(cy)])
+        self.yaw = yaw
+
+    def curvature(self, s: float) -> tuple[float, float]:
+        """(κ(s) [1/m], dκ/ds [1/m²])."""
+        s = min(max(s, 0.0), self.length)
+        i = int(np.clip(np.searchsorted(self.knots, s, side="right") - 1, 0, len(self.knots) - 2))
+        ds = self.knots[i + 1] - self.knots[i]
+        slope = 0.0 if ds <= 0 else (self.kappas[i + 1] - self.kappas[i]) / ds
+        return float(self.kappas[i] + slope * (s - self.knots[i])), float(slope)
+
+    def pose(self, s: float) -> tuple[float, float, float]:
+        s = min(max(s, 0.0), self.length)
+        return (float(np.interp(s, self.s, self.x)), float(np.interp(s, self.s, self.y)),
+                float(np.interp(s, self.s, self.yaw)))
+
+
+@dataclass(frozen=True)
+class Motion:
+    """Pose, twist and acceleration of a frame (world): p [m], R, v [m/s], w [rad/s], a [m/s²], al [rad/s²]."""
+
+    p: np.ndarray
+    R: np.ndarray
+    v: np.ndarray
+    w: np.ndarray
+    a: np.ndarray
+    al: np.ndarray
+
+
+def _rz(yaw: float) -> np.ndarray:
+    c, s = math.cos(yaw), math.sin(yaw)
+    return np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
+
+
+class CarryTask:
+    """hold → lift → carry along ``path`` → set down, for an object starting at (p_o0, R_o0) and a formation
+    frame starting at ``formation0`` = (x, y, yaw) on the ground.
+
+    Times [s]: ``hold`` at rest, ``lift_time`` to raise by ``lift`` [m], the carry (duration from the path
+    length, ``speed`` and ``ramp``), ``lift_time`` to set down.  ``speed`` bounds the object's own speed: in a
+    turn the object, ahead of the formation point, moves faster than F, so F runs at
+    speed / max_s ‖t̂ + κ(s) ẑ × r_FO‖.
+    """
+
+    def __init__(self, path: PlanarPath, p_o0: np.ndarray, R_o0: np.ndarray, formation0: tuple[float, float, float],
+                 hold: float = 2.0, lift: float = 0.2, lift_time: float = 2.0, speed: float = 0.3,
+                 ramp: float = 2.0) -> None:
+        if path.length < speed * ramp:
+            raise ValueError(f"path of {path.length:.2f} m is shorter than the speed ramps need "
+                             f"({speed * ramp:.2f} m at {speed} m/s and {ramp} s ramps)")
+        self.path, self.p_o0, self.R_o0 = path, np.asarray(p_o0, float), np.asarray(R_o0, float)
+        self.F0 = formation0
+        self.hold, self.lift, self.lift_time, self.speed, self.ramp = hold, lift, lift_time, speed, ramp
+        RF0 = _rz(formation0[2])
+        self.r_FO = RF0.T @ (self.p_o0 - np.array([formation0[0], formation0[1], 0.0]))  # object in F, at rest
+        rx, ry = self.r_FO[0], self.r_FO[1]
+        k = np.interp(path.s, path.knots, path.kappas)
+        factor = float(np.sqrt((1.0 - k * ry) ** 2 + (k * rx) ** 2).max())
+        self.object_speed, self.speed = speed, speed / factor
+        self.carry_time = path.length / self.speed + ramp
+        self.t_carry = hold + lift_time
+        self.t_down = self.t_carry + self.carry_time
+        self.end_time = self.t_down + lift_time
+
+    def arc_length(self, t: float) -> tuple[float, float, float]:
+        """(s, ṡ, s̈) along the path at time t."""
+        tau = t - self.t_carry
+        v, Ta, T = self.speed, self.ramp, self.carry_time
+        if tau <= 0.0:
+            return 0.0, 0.0, 0.0
+        if tau >= T:
+            return self.path.length, 0.0, 0.0
+        if tau < Ta:
+            u = tau / Ta
+            s = v * Ta * (u ** 4 * (2.5 - 3 * u + u * u))  # ∫ quintic: Ta ∫0^u (10x³ − 15x⁴ + 6x⁵) dx
+            q, dq, _ = quintic(u)
+            return s, v * q, v * dq / Ta
+        if tau > T - Ta:
+            s_end, sd, sdd = self.arc_length(self.t_carry + T - tau)
+            return self.path.length - s_end, sd, -sdd
+        return v * Ta / 2.0 + v * (tau - Ta), v, 0.0
+
+    def height(self, t: float) -> tuple[float, float, float]:
+        """(z, ż, z̈) of the lift profile."""
+        if t < self.t_down:
+            q, dq, ddq = quintic((t - self.hold) / self.lift_time)
+            return self.lift * q, self.lift * dq / self.lift_time, self.lift * ddq / self.lift_time ** 2
+        q, dq, ddq = quintic((t - self.t_down) / self.lift_time)
+        return self.lift * (1 - q), -self.lift * dq / self.lift_time, -self.lift * ddq / self.lift_time ** 2
+
+    def formation(self, t: float) -> tuple[Motion, float, float]:
+        """Motion of the formation frame F (on the ground), its path speed ṡ [m/s] and curvature κ [1/m]."""
+        s, sd, sdd = self.arc_length(t)
+        x, y, yaw = self.path.pose(s)
+        k, dk = self.path.curvature(s)
+        x0, y0, yaw0 = self.F0
+        R0 = _rz(yaw0)
+        yaw_w = yaw0 + yaw
+        t_hat = np.array([math.cos(yaw_w), math.sin(yaw_w), 0.0])
+        n_hat = np.array([-t_hat[1], t_hat[0], 0.0])
+        p = np.array([x0, y0, 0.0]) + R0 @ np.array([x, y, 0.0])
+        w = np.array([0.0, 0.0, sd * k])
+        al = np.array([0.0, 0.0, sdd * k + sd * sd * dk])
+        return Motion(p, _rz(yaw_w), sd * t_hat, w, sdd * t_hat + sd * sd * k * n_hat, al), sd, k
+
+    def object_motion(self, t: float) -> Motion:
+        """Desired motion of the object frame: rigid on F, raised by the lift profile."""
+        F, _, _ = self.formation(t)
+        z, zd, zdd = self.height(t)
+        r = F.R @ self.r_FO
+        ez = np.array([0.0, 0.0, 1.0])
+        wxr = np.cross(F.w, r)
+        return Motion(F.p + r + z * ez, F.R @ _rz(self.F0[2]).T @ self.R_o0, F.v + wxr + zd * ez, F.w,
+                      F.a + np.cross(F.al, r) + np.cross(F.w, wxr) + zdd * ez, F.al)
