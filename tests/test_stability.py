@@ -142,3 +142,22 @@ def test_polygon_helpers():
     # gravity alone over the middle of a unit square from 1 m up: θ = atan(0.5 / 1) on every axis
     alpha, theta = force_angle_measure(pts[order], np.array([0.5, 0.5, 1.0]), np.array([0, 0, -10.0]), np.zeros(3))
     assert np.allclose(theta, np.arctan(0.5)) and alpha == pytest.approx(10 * np.arctan(0.5))
+
+
+def test_normal_force_sensitivity_matches_finite_differences(carrier):
+    from mm_controller.stability import normal_force_sensitivity
+    from mm_dynamics.dynamics import wheel_ground_reactions
+
+    mm, q, p_ee = carrier
+    z = np.zeros(mm.n_eta)
+    u = np.zeros(len(actuator_names(mm)))
+    W0 = np.array([3.0, -20.0, -150.0, 4.0, -2.0, 1.0])
+    gr = wheel_ground_reactions(mm, q, z, z, u, W0, braked=True)
+    D = normal_force_sensitivity(gr.contact_points, gr.com, gr.ee_point)
+    h = 1.0
+    for i in range(6):
+        dW = np.zeros(6)
+        dW[i] = h
+        fd = (wheel_ground_reactions(mm, q, z, z, u, W0 + dW, braked=True).normal
+              - wheel_ground_reactions(mm, q, z, z, u, W0 - dW, braked=True).normal) / (2 * h)
+        assert np.allclose(D[:, i], fd, atol=1e-9), (i, D[:, i], fd)

@@ -178,3 +178,17 @@ def stability_margins(mm, q_seed: np.ndarray, eta: np.ndarray, eta_dot: np.ndarr
             rep.level = WARN
             rep.messages.append("low " + ", ".join(low))
     return rep
+
+
+def normal_force_sensitivity(contact_points: np.ndarray, com: np.ndarray, ee_point: np.ndarray) -> np.ndarray:
+    """D (w, 6) = ∂F_n/∂W: how the wheel normal forces change with the end-effector load W (world axes at the
+    ee point) at fixed motion.  From ΣF_z and the horizontal moments about the ground point O under the mass
+    center (ground tangential forces have no horizontal moment about O); least-norm for w > 3, as the margins."""
+    O = np.array([com[0], com[1], 0.0])
+    rel = contact_points - O
+    A = np.vstack([np.ones(len(rel)), rel[:, 1], -rel[:, 0]])
+    r = ee_point - O
+    E = np.array([[0.0, 0.0, 1.0, 0.0, 0.0, 0.0],
+                  [0.0, -r[2], r[1], 1.0, 0.0, 0.0],
+                  [r[2], 0.0, -r[0], 0.0, 1.0, 0.0]])
+    return -np.linalg.pinv(A) @ E  # need = ḣ − known(W): the load enters with a minus sign

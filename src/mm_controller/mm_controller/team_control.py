@@ -14,7 +14,10 @@ Every control step, from the robots' states (q_k, η_k):
    dynamically consistent null space.  Γ0_k = Q_k η̇0_k + f_k + g_k drives the base: its mobility speed
    towards the formation's speed, its steering towards the angle of the formation's curvature at the robot's
    rear axle, with path-tracking feedback, and holds the arm posture in what is left.
-4. Actuators.  u_k solves B_k u_k = Γ_k (least norm: redundant drive wheels share the torque).
+4. Force distribution.  The object's share of F⊕ (what each grasp must exert on the object) is the nominal
+   G_nom of the distribution QP (force_distribution.py), which keeps the wheels loaded, inside friction, the
+   grasps within their force limit and the actuators within their limits; F_k = Λ_k a*_k + μ_k + ν_k + G_k.
+5. Actuators.  u_k solves B_k u_k = Γ_k (least norm: redundant drive wheels share the torque).
 
 The bases follow the object on paths their rolling constraints allow: the formation frame F moves along the
 task's path and every robot's rear-axle midpoint keeps its place in F (trajectory.CarryTask).
@@ -63,6 +66,20 @@ class RobotTaskFrame:
     axle_in_v: float           # x of the rear-axle midpoint in {v} [m]
     wheelbase: float           # [m] from the rear axle to the steered wheel
     q_arm0: np.ndarray         # posture [rad]
+    u_max: np.ndarray | None = None   # actuator effort limits [N m] (inf where none is known)
+    n_min: np.ndarray | None = None   # wheel normal-force floor [N] (set from the static start)
+
+
+@dataclass(frozen=True)
+class DistributionSettings:
+    """The force-distribution QP (force_distribution.py): N_min as a fraction of each wheel's static load,
+    the object's grasp-force limit [N], an internal-force setpoint [N] (tension between each grasp and the
+    grasps' centroid) and which constraint groups are on."""
+
+    n_min_fraction: float = 0.10
+    grasp_force_limit: float | None = None
+    internal_force: float = 0.0
+    enabled: dict | None = None
 
 
 def _log3(R: np.ndarray) -> np.ndarray:
@@ -78,8 +95,11 @@ class CarryController:
     """
 
     def __init__(self, robots: list[RobotTaskFrame], condensed, f_grasp_gravity: np.ndarray,
-                 p_ref: np.ndarray, R_ref: np.ndarray, task: CarryTask, gains: CarryGains = CarryGains()) -> None:
-        self.robots, self.task, self.gains = robots, task, gains
+                 p_ref: np.ndarray, R_ref: np.ndarray, task: CarryTask, gains: CarryGains = CarryGains(),
+                 distribution: DistributionSettings | None = DistributionSettings()) -> None:
+        self.robots, self.task, self.gains, self.distribution = robots, task, gains, distribution
+        self.last_G = None
+        self.last_distribution = None
         # only the object's inertia (M0) and weight are fed forward: a sampled cancellation of its elastic
         # and damping forces (K0 δP, C0 Ṗ; K0 of the beam's grasp-to-grasp tie ~ 10⁶ N/m) at the control rate
         # destabilizes the loop (measured: two_mm_beam_carry diverges within 0.6 s with them, and with every
@@ -125,12 +145,15 @@ class CarryController:
         phi = math.atan(r.wheelbase * kappa) if moving else math.atan(r.wheelbase * kappa_ff)
         return xi_ref, xi_dot_ff, float(np.clip(phi, -g.steer_limit, g.steer_limit))
 
-    def __call__(self, t: float, states: list[tuple[np.ndarray, np.ndarray]]) -> list[np.ndarray]:
+    def __call__(self, t: float, states: list[tuple]) -> list[np.ndarray]:
+        """states: per robot (q, η) or (q, η, η̇, W) with the last acceleration and end-effector load (the wrist
+        force-torque reading), which the safety constraints linearize about."""
         g = self.gains
         m = len(self.robots)
         osps, a_star = [], np.zeros(6 * m)
         p_now, R_now, Pdot = np.zeros((m, 3)), np.zeros((m, 3, 3)), np.zeros(6 * m)
-        for k, (r, (q, eta)) in enumerate(zip(self.robots, states)):
+        for k, (r, st) in enumerate(zip(self.robots, states)):
+            q, eta = st[0], st[1]
             osp = operational_space(r.mm, q, eta)
             ee = ee_motion(r.mm, q, eta)
             pd, Rd, vd, wd, ad, ald = self.desired_grasp(r, t)
@@ -143,12 +166,48 @@ class CarryController:
         aug = augmented_object_model(self.M0, self.C0, self.K0, self.p_ref, self.R_ref, p_now, R_now, Pdot,
                                      [(o.Lambda, o.mu, o.nu, np.zeros(6)) for o in osps], F_i=self.f_g)
         F_all = aug.Lambda @ a_star + aug.mu + aug.nu - aug.F
-        out = []
-        for k, (r, (q, eta)) in enumerate(zip(self.robots, states)):
-            out.append(self._actuators(r, osps[k], q, eta, F_all[6 * k:6 * k + 6], t))
-        return out
+        own = np.concatenate([o.Lambda @ a_star[6 * k:6 * k + 6] + o.mu + o.nu for k, o in enumerate(osps)])
+        G_nom = F_all - own  # the object's share: what each grasp must exert on the object
+        maps = [self._actuator_map(r, osps[k], st[0], st[1], t) for k, (r, st) in enumerate(zip(self.robots, states))]
+        if self.distribution is not None:
+            G = self._distribute(p_now, G_nom, own, maps, states)
+        else:
+            G = G_nom
+        self.last_G = G
+        return [Bp @ (JT @ (own[6 * k:6 * k + 6] + G[6 * k:6 * k + 6])) + null for k, (Bp, JT, null) in enumerate(maps)]
 
-    def _actuators(self, r: RobotTaskFrame, osp, q, eta, F: np.ndarray, t: float) -> np.ndarray:
+    def _distribute(self, p_now, G_nom, own, maps, states) -> np.ndarray:
+        from .force_distribution import RobotLimits, distribute, object_wrench_map
+        from .stability import normal_force_sensitivity
+        from mm_dynamics.dynamics import wheel_ground_reactions
+
+        cfg = self.distribution
+        m = len(self.robots)
+        A = object_wrench_map(p_now, p_now.mean(axis=0))
+        if cfg.internal_force:
+            d = p_now - p_now.mean(axis=0)
+            raw = np.concatenate([np.concatenate([cfg.internal_force * dk / np.linalg.norm(dk), np.zeros(3)])
+                                  for dk in d])
+            G_nom = G_nom + raw - np.linalg.pinv(A) @ (A @ raw)  # internal: no net wrench on the object
+        limits = []
+        for k, (r, st) in enumerate(zip(self.robots, states)):
+            q, eta = st[0], st[1]
+            ed = st[2] if len(st) > 2 else np.zeros(r.mm.n_eta)
+            W0 = st[3] if len(st) > 3 else -G_nom[6 * k:6 * k + 6]
+            Bp, JT, null = maps[k]
+            u0 = Bp @ (JT @ (own[6 * k:6 * k + 6] - W0)) + null
+            gr = wheel_ground_reactions(r.mm, q, eta, ed, u0, W0)
+            D = normal_force_sensitivity(gr.contact_points, gr.com, gr.ee_point)
+            if r.n_min is None:
+                r.n_min = cfg.n_min_fraction * gr.normal  # the static start sets N_min
+            limits.append(RobotLimits(gr.normal, D, r.n_min, gr.momentum_rate[:2] - W0[:2],
+                                      r.mm.spec.platform.friction, u0, Bp @ JT, r.u_max, W0))
+        sol = distribute(A, A @ G_nom, G_nom, limits, cfg.grasp_force_limit, cfg.enabled)
+        self.last_distribution = sol
+        return sol.G
+
+    def _actuator_map(self, r: RobotTaskFrame, osp, q, eta, t: float):
+        """(B⁺, Jᵀ, B⁺Nᵀ Γ0): u = B⁺Jᵀ F + B⁺Nᵀ Γ0 for an operational force F."""
         g = self.gains
         mm = r.mm
         rd = osp.reduced
@@ -162,7 +221,7 @@ class CarryController:
         ed0[mm.eta_arm0:] = g.kp_posture * (r.q_arm0 - q[mm.seed_arm0:]) - g.kd_posture * eta[mm.eta_arm0:]
         Gam0 = rd.Q @ ed0 + rd.f + rd.g
         N_T = np.eye(n) - osp.J.T @ osp.Jbar.T
-        Gam = osp.J.T @ F + N_T @ Gam0
         n_u = len(actuator_names(mm))
         B = np.column_stack([reduced_input(mm, rd.S, e) for e in np.eye(n_u)])
-        return np.linalg.lstsq(B, Gam, rcond=None)[0]
+        Bp = np.linalg.pinv(B)  # least norm: redundant drive wheels share the torque
+        return Bp, osp.J.T, Bp @ (N_T @ Gam0)

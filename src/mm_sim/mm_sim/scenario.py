@@ -132,6 +132,8 @@ class Task:
     ramp: float = 2.0                # carry: speed ramp time [s]
     transition: float = 0.5          # carry: clothoid length into and out of every turn [m]
     path: tuple = ()                 # carry: ("straight", L) | ("turn", angle [rad, + left], radius [m])
+    internal_force: float = 0.0      # carry: internal-force setpoint [N] (tension, > 0)
+    constraints: tuple = ()          # carry: (group, on) of the distribution QP (default all on)
 
 
 @dataclass(frozen=True)
@@ -300,9 +302,19 @@ def _task(r: Reader | None) -> Task:
         t = Task("lift", r.number("height"), r.number("start", 0.0, nonnegative=True),
                  r.number("duration", positive=True))
     else:
+        cons = r.child("constraints", {})
+        groups = ("normal", "friction", "grasp_force", "torque")
+        for key in cons.data:
+            if key not in groups:
+                raise cons.error(key, f"unknown constraint group (one of {', '.join(groups)})")
+            if not isinstance(cons.data[key], bool):
+                raise cons.error(key, f"expected true or false, got {cons.data[key]!r}")
+            cons.used.add(key)
+        cons.finish()
         t = Task("carry", r.number("lift", 0.2), r.number("hold", 2.0, nonnegative=True),
                  r.number("lift_time", 2.0, positive=True), r.number("speed", 0.3, positive=True),
-                 r.number("ramp", 2.0, positive=True), r.number("transition", 0.5, positive=True), _path(r))
+                 r.number("ramp", 2.0, positive=True), r.number("transition", 0.5, positive=True), _path(r),
+                 r.number("internal_force", 0.0), tuple(sorted(cons.data.items())))
         from mm_controller.trajectory import PathSpec, PlanarPath
 
         try:

@@ -85,7 +85,7 @@ class _Monitor:
 
     def _report(self, r, static: StabilityReport | None) -> StabilityReport:
         return stability_margins(r.mm, r.q, r.eta, r.eta_dot, r.u, r.load, static=static,
-                                 thresholds=self.thresholds, braked=True)
+                                 thresholds=self.thresholds, braked=r.free is not None)
 
     def update(self) -> None:
         for k, r in enumerate(self.team.robots):

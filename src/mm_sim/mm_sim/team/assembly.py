@@ -111,7 +111,8 @@ def build_team(scenario: Scenario, scheme: str | None = None, *, lossless: bool 
 def _carry_team(scenario: Scenario, scheme: str, obj, ga, s0, G0, setups, substeps: int,
                 control_every: int) -> TeamSimulation:
     """Free (unbraked) bases driven by the centralized augmented-object controller along the task's path."""
-    from mm_controller.team_control import CarryController, RobotTaskFrame
+    from mm_controller.team_control import CarryController, DistributionSettings, RobotTaskFrame
+    from mm_dynamics.dynamics import actuator_names
     from mm_controller.trajectory import CarryTask, PathSpec, PlanarPath
     from mm_dynamics.dynamics import ee_motion
     from mm_object_fem.grasp import condensed_at_grasps
@@ -133,9 +134,11 @@ def _carry_team(scenario: Scenario, scheme: str, obj, ga, s0, G0, setups, subste
     RF0T = rpy_matrix((0.0, 0.0, yaw0)).T
     robots_cfg, p_ref, R_ref = [], [], []
     for (e, mm, q, ax, wheelbase, ee), axle in zip(frames, axles):
+        u_max = np.full(len(actuator_names(mm)), np.inf)
+        u_max[len(u_max) - mm.n_arm:] = mm.torque_limits_arm
         robots_cfg.append(RobotTaskFrame(mm, R_o0.T @ (ee.p - p_o0), R_o0.T @ ee.R,
                                          (RF0T @ np.array([*(axle - F0[:2]), 0.0]))[:2], ax, wheelbase,
-                                         q[mm.seed_arm0:].copy()))
+                                         q[mm.seed_arm0:].copy(), u_max))
         p_ref.append(ee.p)
         R_ref.append(ee.R)
     cond = condensed_at_grasps(obj)
@@ -145,7 +148,10 @@ def _carry_team(scenario: Scenario, scheme: str, obj, ga, s0, G0, setups, subste
     path = PlanarPath(PathSpec(task.path, task.transition))
     carry = CarryTask(path, p_o0, R_o0, F0, hold=task.start, lift=task.height, lift_time=task.duration,
                       speed=task.speed, ramp=task.ramp)
-    ctrl = CarryController(robots_cfg, (M0, C0, K0), f_g, np.array(p_ref), np.array(R_ref), carry)
+    dist = DistributionSettings(scenario.n_min_fraction, obj.spec.limits.grasp_force, task.internal_force,
+                                dict(task.constraints))
+    ctrl = CarryController(robots_cfg, (M0, C0, K0), f_g, np.array(p_ref), np.array(R_ref), carry,
+                           distribution=dist)
     robots = []
     for e, mm, q, eta, _, _ in setups:
         side_k = RobotSide(e.name, e.grasp.region, mm, q, eta, None, None, scenario.macro_step, substeps,

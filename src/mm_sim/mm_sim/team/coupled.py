@@ -47,7 +47,8 @@ class TeamSimulation:
 
     def step(self) -> None:
         if self.controller is not None and self.n % self.robots[0].control_every == 0:
-            for r, u in zip(self.robots, self.controller(self.t, [(r.q, r.eta) for r in self.robots])):
+            states = [(r.q, r.eta, r.eta_dot, r.load) for r in self.robots]
+            for r, u in zip(self.robots, self.controller(self.t, states)):
                 r.u = u
         records = [r.exchange() for r in self.robots]
         if self.scheme == "monolithic":
