@@ -14,7 +14,7 @@ from pathlib import Path
 import yaml
 
 ROOT = Path(__file__).resolve().parents[1]
-SCENARIO = ROOT / "config" / "scenarios" / "two_mm_beam.yaml"
+SCENARIO = ROOT / "config" / "scenarios" / "two_mm_beam_hold.yaml"
 
 
 def scenario(task: dict):

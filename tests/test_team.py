@@ -18,7 +18,7 @@ import yaml
 
 from conftest import CONFIG
 
-SCENARIO = CONFIG / "scenarios" / "two_mm_beam.yaml"
+SCENARIO = CONFIG / "scenarios" / "two_mm_beam_hold.yaml"
 MM = Path(sys.executable).parent / "mm"
 LIFT = {"type": "lift", "height": 0.1, "start": 0.5, "duration": 2.0}
 

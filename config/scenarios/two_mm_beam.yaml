@@ -1,27 +1,33 @@
-# Two field carriers hold the polymer beam (issue 4): grasps 0.4 m from each end, symmetric about the
-# middle, beam across the robots' heading at 0.9 m, start in static equilibrium (solved at start-up).
-# Task: hold (the controller issue adds lift and carry).
+# Two field carriers carry the polymer beam (issue 5): 2 s hold, lift 0.2 m, carry 5 m along a path with a
+# 90 deg left turn of radius 2 m (clothoid transitions of 0.5 m) with the object at up to 0.3 m/s, set down.
+# The centralized augmented-object controller drives every robot (mm_controller/team_control.py).
 scenario: two_mm_beam
-description: two field carriers hold the 2 m polymer beam
-duration: 5.0
+description: two field carriers carry the 2 m polymer beam around a corner
+duration: 28.0
 rates:
-  physics_dt: 0.005      # robot RK4 step [s] (the arm's own dynamics are slow; the stiff tie is the object side's)
-  macro_step: 0.005      # robot-object exchange [s]
-  control_hz: 200        # [Hz]
-  publish_hz: 100        # [Hz]
+  physics_dt: 0.005
+  macro_step: 0.005
+  control_hz: 200
+  publish_hz: 100
 object:
   file: ../objects/polymer_beam.yaml
-  pose: {xyz: [0.8, 0.0, 0.9], rpy: [0.0, 0.0, 1.5707963267948966]}   # beam along world y
+  pose: {xyz: [0.8, 0.0, 0.9], rpy: [0.0, 0.0, 1.5707963267948966]}
 coupling: cosim
-task: {type: hold}
+task:
+  type: carry
+  hold: 2.0          # s
+  lift: 0.2          # m
+  lift_time: 2.0     # s (also the set-down time)
+  speed: 0.3         # m/s, maximum object speed
+  ramp: 2.0          # s
+  transition: 0.5    # m of clothoid into and out of the turn
+  path: [{straight: 0.68}, {turn: 90.0, radius: 2.0}, {straight: 0.68}]
 robots:
   - name: mm1
     robot: ../robots/field_carrier.yaml
     initial: {x: 0.0, y: -0.6, yaw: 0.0}
     grasp: {region: left}
-    control: {type: hold, kp: [2000.0, 2000.0, 2000.0, 200.0, 200.0, 200.0], kd: [60.0, 60.0, 60.0, 6.0, 6.0, 6.0]}
   - name: mm2
     robot: ../robots/field_carrier.yaml
     initial: {x: 0.0, y: 0.6, yaw: 0.0}
     grasp: {region: right}
-    control: {type: hold, kp: [2000.0, 2000.0, 2000.0, 200.0, 200.0, 200.0], kd: [60.0, 60.0, 60.0, 6.0, 6.0, 6.0]}

@@ -102,7 +102,7 @@ class CarryController:
         self.last_distribution = None
         # only the object's inertia (M0) and weight are fed forward: a sampled cancellation of its elastic
         # and damping forces (K0 δP, C0 Ṗ; K0 of the beam's grasp-to-grasp tie ~ 10⁶ N/m) at the control rate
-        # destabilizes the loop (measured: two_mm_beam_carry diverges within 0.6 s with them, and with every
+        # destabilizes the loop (measured: the two_mm_beam carry diverges within 0.6 s with them, and with every
         # feedback gain at zero); the stiff tie is left to act passively.
         self.M0 = condensed[0]
         self.C0 = np.zeros_like(condensed[1])

@@ -100,9 +100,14 @@ class _Monitor:
 
 
 def _desired_pose(res: "TeamResult", t: float) -> tuple[np.ndarray, np.ndarray]:
-    """The task's object pose: the start pose, raised by the lift profile."""
+    """The task's object pose (position; rotation relative to the reference): hold/lift from the start pose,
+    carry from the controller's task."""
     p0, R0 = res.object_pose[0]
     task = res.scenario.task
+    carry = getattr(res.team, "task", None)
+    if carry is not None:  # the carry task's object frame (rotation relative to the reference pose)
+        m = carry.object_motion(t)
+        return m.p, m.R @ carry.R_o0.T
     if task.kind == "lift":
         return p0 + np.array([0.0, 0.0, task.height * smooth_step(t, task.start, task.duration)]), R0
     return p0, R0

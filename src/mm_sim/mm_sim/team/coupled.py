@@ -37,7 +37,8 @@ class TeamSimulation:
             raise ValueError(f"coupling scheme must be one of {SCHEMES}, got {scheme!r}")
         self.robots, self.object, self.scheme = robots, obj, scheme
         self.tol, self.max_iter = tol, max_iter
-        self.controller = controller  # team controller: (t, [(q, η)]) -> [u], at the robots' control rate
+        self.controller = controller  # team controller: (t, [(q, η, η̇, W)]) -> [u], at the robots' control rate
+        self.task = None              # the controller's task (desired object motion), when there is one
         self.n = 0
         self.interface_iterations = 0
 

@@ -1,0 +1,82 @@
+"""The centralized augmented-object controller carrying the beam (issue 5): tracking, utilization, margins,
+and the grasp-force constraint of the distribution QP."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+import yaml
+
+from conftest import CONFIG
+
+CARRY = CONFIG / "scenarios" / "two_mm_beam.yaml"
+
+
+def carry_scenario(tmp_path: Path, mutate=lambda d: None, name: str = "carry.yaml") -> Path:
+    d = yaml.safe_load(CARRY.read_text())
+    d["object"]["file"] = str((CARRY.parent / d["object"]["file"]).resolve())
+    for r in d["robots"]:
+        r["robot"] = str((CARRY.parent / r["robot"]).resolve())
+    mutate(d)
+    path = tmp_path / name
+    path.write_text(yaml.safe_dump(d))
+    return path
+
+
+@pytest.fixture(scope="module")
+def carry_run(tmp_path_factory):
+    from mm_sim.scenario import load_scenario
+    from mm_sim.team_runner import run_team
+
+    sc = load_scenario(carry_scenario(tmp_path_factory.mktemp("carry")))
+    res = run_team(sc)
+    return res
+
+
+def test_carry_follows_the_path_and_sets_down(carry_run):
+    res = carry_run
+    task = res.team.task
+    t = np.array(res.t)
+    assert t[-1] >= task.end_time - 1e-9
+    err = np.array(res.tracking_error)
+    carrying = (t >= task.t_carry) & (t <= task.t_down)
+    assert err[carrying, 0].max() <= 0.02 and np.degrees(err[carrying, 1].max()) <= 2.0
+    assert err[-1, 0] <= 0.005
+    # the object went around the corner: 90° of yaw and the path's end position
+    p_end, R_end = res.object_pose[-1]
+    goal = task.object_motion(task.end_time)
+    assert np.linalg.norm(p_end - goal.p) <= 0.005
+    yaw = np.degrees(np.arctan2(R_end[1, 0], R_end[0, 0]))
+    assert yaw == pytest.approx(90.0, abs=1.0)
+    # each base turned by 90° too, driving on its wheels
+    for r in res.team.robots:
+        assert np.degrees(r.q[2]) == pytest.approx(90.0, abs=3.0)
+
+
+def test_carry_keeps_utilization_and_margins(carry_run):
+    res = carry_run
+    assert max(res.utilization) <= 1.0
+    for name, (n_min, alpha, zmp) in res.min_margins.items():
+        assert n_min > 0.0 and alpha > 0.0 and zmp > 0.0, (name, n_min, alpha, zmp)
+    assert not any("ERROR" in e for e in res.events), res.events
+
+
+@pytest.mark.parametrize("constraint_on", [True, False])
+def test_grasp_force_constraint_matters(tmp_path, constraint_on):
+    """An aggressive internal-force setpoint (300 N of tension): with the grasp-force constraint the QP keeps
+    utilization ≤ 1; without it the grasps exceed their limit."""
+    from mm_sim.scenario import load_scenario
+    from mm_sim.team_runner import run_team
+
+    def mutate(d):
+        d["task"]["internal_force"] = 300.0
+        d["task"]["constraints"] = {"grasp_force": constraint_on}
+
+    res = run_team(load_scenario(carry_scenario(tmp_path, mutate)), duration=4.0)
+    u = max(res.utilization)
+    if constraint_on:
+        assert u <= 1.0 and res.team.controller.last_distribution.active["grasp_force"]
+    else:
+        assert u > 1.0
