@@ -80,3 +80,33 @@ def test_grasp_force_constraint_matters(tmp_path, constraint_on):
         assert u <= 1.0 and res.team.controller.last_distribution.active["grasp_force"]
     else:
         assert u > 1.0
+
+
+BAD = [
+    ("lift out of reach", lambda d: d["task"].update(lift=0.8), "carry.yaml: task.lift: mm1 cannot lift grasp 'left' by 0.8 m"),
+    ("internal force beyond the grasp limit", lambda d: d["task"].update(internal_force=200.0),
+     "carry.yaml: task.internal_force: 200.0 N contradicts the object's grasp-force limit of 150.0 N"),
+    ("path too short for the ramps", lambda d: d["task"].update(path=[{"straight": 0.3}]),
+     "carry.yaml: task.path: the path (0.30 m) is shorter than the speed ramps need (0.60 m)"),
+    ("turn too tight for the transitions", lambda d: d["task"].update(path=[{"turn": 10.0, "radius": 1.0}]),
+     "carry.yaml: task.path: turn of 10 deg at radius 1.0 m is too short for transitions of 0.5 m"),
+    ("unknown constraint group", lambda d: d["task"].update(constraints={"tipping": False}),
+     "carry.yaml: task.constraints.tipping: unknown constraint group"),
+    ("robot with its own law", lambda d: d["robots"][0].update(control={"type": "hold", "kp": 1.0, "kd": 1.0}),
+     "carry.yaml: robots[0].control: a carry task is driven by the team controller"),
+    ("contradictory N_min", lambda d: d.update(stability={"n_min_fraction": 1.5}),
+     "carry.yaml: stability.n_min_fraction: must be below 1"),
+]
+
+
+@pytest.mark.parametrize("label,mutate,message", BAD, ids=[b[0] for b in BAD])
+def test_impossible_carry_task_is_refused_before_running(tmp_path, label, mutate, message):
+    import subprocess
+    import sys
+
+    mm = Path(sys.executable).parent / "mm"
+    res = subprocess.run([str(mm), "sim", str(carry_scenario(tmp_path, mutate)), "--duration", "0.01"],
+                         capture_output=True, text=True, timeout=300)
+    assert res.returncode == 2, res.stdout + res.stderr
+    lines = res.stderr.strip().splitlines()
+    assert len(lines) == 1 and message in lines[0], res.stderr

@@ -66,7 +66,8 @@ def plot_run(result, out_dir: Path) -> list[Path]:
 
 
 def plot_team(result, out_dir: Path) -> list[Path]:
-    """Grasp forces and object height of a team run (PNG)."""
+    """PNG plots of a team run: grasp forces, object height and tracking error, utilization, and every
+    robot's stability margins (minimum normal force, force-angle measure, ZMP margin) over time."""
     import matplotlib
 
     matplotlib.use("Agg")
@@ -76,19 +77,42 @@ def plot_team(result, out_dir: Path) -> list[Path]:
     out_dir.mkdir(parents=True, exist_ok=True)
     t = np.array(result.t)
     loads = np.array(result.loads)
-    fig, ax = plt.subplots(3, 1, figsize=(8, 8), sharex=True)
-    for k, r in enumerate(result.team.robots):
+    robots = result.team.robots
+    fig, ax = plt.subplots(4, 1, figsize=(8, 10), sharex=True)
+    for k, r in enumerate(robots):
         ax[0].plot(t, -loads[:, k, 2], label=f"{r.name} ({r.grasp})")
     ax[0].plot(t, -loads[:, :, 2].sum(axis=1), "k--", label="sum")
     ax[0].set_ylabel("vertical grasp force [N]")
     ax[0].legend()
     ax[1].plot(t, [p[2] for p, _ in result.object_pose])
     ax[1].set_ylabel("object z [m]")
-    ax[2].plot(t, result.utilization)
-    ax[2].set_ylabel("max utilization [-]")
-    ax[2].set_xlabel("t [s]")
+    err = np.array(result.tracking_error)
+    ax2 = ax[2]
+    ax2.plot(t, 1e3 * err[:, 0], label="position [mm]")
+    ax2.plot(t, np.degrees(err[:, 1]), label="orientation [deg]")
+    ax2.set_ylabel("tracking error")
+    ax2.legend()
+    ax[3].plot(t, result.utilization)
+    ax[3].axhline(1.0, color="r", lw=0.8)
+    ax[3].set_ylabel("max utilization [-]")
+    ax[3].set_xlabel("t [s]")
     path = out_dir / f"{result.scenario.name}_team.png"
     fig.tight_layout()
     fig.savefig(path, dpi=110)
     plt.close(fig)
-    return [path]
+    fig, ax = plt.subplots(3, 1, figsize=(8, 8), sharex=True)
+    for k, r in enumerate(robots):
+        reps = [row[k] for row in result.stability]
+        ax[0].plot(t, [rep.min_normal for rep in reps], label=r.name)
+        ax[1].plot(t, [rep.force_angle for rep in reps], label=r.name)
+        ax[2].plot(t, [rep.zmp_margin for rep in reps], label=r.name)
+    for a, lab in zip(ax, ("min wheel normal force [N]", "force-angle measure [N rad]", "ZMP margin [m]")):
+        a.axhline(0.0, color="r", lw=0.8)
+        a.set_ylabel(lab)
+    ax[0].legend()
+    ax[2].set_xlabel("t [s]")
+    margins = out_dir / f"{result.scenario.name}_margins.png"
+    fig.tight_layout()
+    fig.savefig(margins, dpi=110)
+    plt.close(fig)
+    return [path, margins]

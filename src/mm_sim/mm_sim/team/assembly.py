@@ -80,12 +80,17 @@ def build_team(scenario: Scenario, scheme: str | None = None, *, lossless: bool 
                    else rpy_matrix((math.pi, 0.0, e.initial.yaw)))
         try:
             q = solve_arm_ik(mm, q, pin.SE3(R_grasp, p_grasp))
-            q_lift = q
-            if scenario.task.kind == "lift":
-                q_lift = solve_arm_ik(mm, q, pin.SE3(R_grasp, p_grasp + [0.0, 0.0, scenario.task.height]))
         except UnreachableGrasp as exc:
             raise ConfigError(src, f"robots[{e.index}].grasp", f"{e.name} cannot reach grasp "
                               f"{e.grasp.region!r} at {np.round(p_grasp, 4).tolist()} m: {exc}") from None
+        q_lift = q
+        if scenario.task.kind in ("lift", "carry"):
+            try:  # the lifted grasp must be reachable from the start pose (a carry lifts before it drives)
+                q_lift = solve_arm_ik(mm, q, pin.SE3(R_grasp, p_grasp + [0.0, 0.0, scenario.task.height]))
+            except UnreachableGrasp as exc:
+                key = "task.height" if scenario.task.kind == "lift" else "task.lift"
+                raise ConfigError(src, key, f"{e.name} cannot lift grasp {e.grasp.region!r} by "
+                                  f"{scenario.task.height} m: {exc}") from None
         setups.append((e, mm, q, eta, q_lift, R_grasp))
     regions = tuple(e.grasp.region for e in scenario.robots)
     tol = object_tol if object_tol is not None else (1e-10 if scheme == "monolithic" else 1e-7)
@@ -119,6 +124,10 @@ def _carry_team(scenario: Scenario, scheme: str, obj, ga, s0, G0, setups, subste
 
     task = scenario.task
     R_o0, p_o0 = obj.pose
+    limit = obj.spec.limits.grasp_force
+    if limit is not None and abs(task.internal_force) >= limit:
+        raise ConfigError(scenario.source, "task.internal_force",
+                          f"{task.internal_force} N contradicts the object's grasp-force limit of {limit} N")
     regions = [e.grasp.region for e, *_ in setups]
     frames, axles = [], []
     for e, mm, q, eta, _, _ in setups:
