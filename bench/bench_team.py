@@ -1,7 +1,9 @@
-"""Real-time factor of two_mm_beam in-process (issue 4 speed goal: ≥ 5× for the co-simulation).
+"""Real-time factors in-process, measured in this one run.
 
-Runs the shipped scenario (hold) and a scripted lift (0.1 m over 2 s), co-simulation and monolithic
-reference, at the shipped rates; prints sim time / wall time of each, measured in this one run.
+- two_mm_beam_hold (hold) and a scripted lift (0.1 m over 2 s), co-simulation and monolithic reference, at the
+  shipped rates (issue 4 goal: ≥ 5× for the co-simulation);
+- two_mm_beam (the carry with the centralized controller and its QP, stability margins at every control
+  step, no recording) over its whole task (issue 5 goal: ≥ 5×).
 """
 
 from __future__ import annotations
@@ -48,6 +50,14 @@ def main() -> int:
                 team.step()
             wall = time.perf_counter() - t0
             print(f"{name:<6} {scheme:<11} {wall:>9.2f} {duration / wall:>16.2f}x {1e3 * wall / n:>18.3f}")
+    from mm_sim.scenario import load_scenario
+    from mm_sim.team_runner import run_team
+
+    carry = load_scenario(ROOT / "config" / "scenarios" / "two_mm_beam.yaml")
+    res = run_team(carry)
+    n = int(round(res.duration / carry.macro_step))
+    print(f"{'carry':<6} {'cosim':<11} {res.wall_time:>9.2f} {res.duration / res.wall_time:>16.2f}x "
+          f"{1e3 * res.wall_time / n:>18.3f}   (two_mm_beam, {res.duration:g} s, controller + margins)")
     return 0
 
 

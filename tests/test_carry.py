@@ -84,8 +84,8 @@ def test_grasp_force_constraint_matters(tmp_path, constraint_on):
 
 BAD = [
     ("lift out of reach", lambda d: d["task"].update(lift=0.8), "carry.yaml: task.lift: mm1 cannot lift grasp 'left' by 0.8 m"),
-    ("internal force beyond the grasp limit", lambda d: d["task"].update(internal_force=200.0),
-     "carry.yaml: task.internal_force: 200.0 N contradicts the object's grasp-force limit of 150.0 N"),
+    ("grasp limit below the weight share", "weak_grasps",
+     "carry.yaml: object.file: the static load at grasp 'left' (54.0 N) exceeds the object's grasp-force limit (40.0 N)"),
     ("path too short for the ramps", lambda d: d["task"].update(path=[{"straight": 0.3}]),
      "carry.yaml: task.path: the path (0.30 m) is shorter than the speed ramps need (0.60 m)"),
     ("turn too tight for the transitions", lambda d: d["task"].update(path=[{"turn": 10.0, "radius": 1.0}]),
@@ -105,6 +105,11 @@ def test_impossible_carry_task_is_refused_before_running(tmp_path, label, mutate
     import sys
 
     mm = Path(sys.executable).parent / "mm"
+    if mutate == "weak_grasps":  # an object file whose grasp-force limit is below the weight it must carry
+        obj = yaml.safe_load((CONFIG / "objects" / "polymer_beam.yaml").read_text())
+        obj["limits"]["grasp_force"] = 40.0
+        (tmp_path / "weak.yaml").write_text(yaml.safe_dump(obj))
+        mutate = lambda d: d["object"].update(file=str(tmp_path / "weak.yaml"))  # noqa: E731
     res = subprocess.run([str(mm), "sim", str(carry_scenario(tmp_path, mutate)), "--duration", "0.01"],
                          capture_output=True, text=True, timeout=300)
     assert res.returncode == 2, res.stdout + res.stderr

@@ -1,1 +1,2 @@
-"""Controller math (no ROS): per-robot actuator laws now, the centralized augmented-object controller later."""
+"""Controller math (no ROS): per-robot actuator laws, the augmented-object model (eq. 23), the centralized
+carry controller with its force-distribution QP, carry trajectories and stability margins."""

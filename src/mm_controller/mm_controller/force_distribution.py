@@ -25,9 +25,7 @@ from dataclasses import dataclass, field
 import numpy as np
 import proxsuite
 
-
-def skew(r: np.ndarray) -> np.ndarray:
-    return np.array([[0.0, -r[2], r[1]], [r[2], 0.0, -r[0]], [-r[1], r[0], 0.0]])
+from .geometry import skew
 
 
 def object_wrench_map(grasp_points: np.ndarray, center: np.ndarray) -> np.ndarray:
@@ -75,49 +73,39 @@ def distribute(A: np.ndarray, W_req: np.ndarray, G_nom: np.ndarray, robots: list
     n = G_nom.size
     H = w_track * A.T @ A + w_int * np.eye(n)
     g = -w_track * A.T @ W_req - w_int * G_nom
-    rows, ub, tags = [], [], []
+    blocks, ub, tags = [], [], []
+    S4 = np.array([[1.0, 1.0], [1.0, -1.0], [-1.0, 1.0], [-1.0, -1.0]])
+    S8 = np.array([[sx, sy, sz] for sx in (1.0, -1.0) for sy in (1.0, -1.0) for sz in (1.0, -1.0)])
 
-    def add(row, bound, tag):
-        rows.append(row)
-        ub.append(bound)
-        tags.append(tag)
+    def add(k, rows6, bounds, tag):
+        full = np.zeros((len(rows6), n))
+        full[:, 6 * k:6 * k + 6] = rows6
+        blocks.append(full)
+        ub.append(np.asarray(bounds, float))
+        tags.extend([tag] * len(rows6))
 
     for k, r in enumerate(robots):
-        s = slice(6 * k, 6 * k + 6)
         G0 = -r.W0
-        if en["normal"]:
-            # N + D (W − W⁰) ≥ N_min with W = −G:  D G ≤ N − N_min − D G⁰ ... written for G directly
-            for j in range(len(r.normal)):
-                row = np.zeros(n)
-                row[s] = r.D[j]
-                add(row, r.normal[j] - r.n_min[j] + r.D[j] @ G0, "normal")
+        if en["normal"]:  # N + D (W − W⁰) ≥ N_min with W = −G:  D G ≤ N − N_min + D G⁰
+            add(k, r.D, r.normal - r.n_min + r.D @ G0, "normal")
         if en["friction"]:
-            # F = F⁰ + (G − G⁰)_xy ;  ±F_x ± F_y − η ΣN(G) ≤ 0,  ΣN(G) = ΣN⁰ − Σ_j D_j (G − G⁰)
+            # F = F⁰ + (G − G⁰)_xy;  s·F ≤ η ΣN(G) with ΣN(G) = ΣN⁰ − Σ_j D_j (G − G⁰)
             dsum = r.D.sum(axis=0)
-            for sx in (1.0, -1.0):
-                for sy in (1.0, -1.0):
-                    row = np.zeros(n)
-                    row[s][0] += sx
-                    row[s][1] += sy
-                    row[s] += r.friction * dsum
-                    bound = (-(sx * r.ground_force[0] + sy * r.ground_force[1]) + sx * G0[0] + sy * G0[1]
-                             + r.friction * (r.normal.sum() + dsum @ G0))
-                    add(row, bound, "friction")
+            rows = np.zeros((4, 6))
+            rows[:, :2] = S4
+            rows += r.friction * dsum
+            add(k, rows, -S4 @ r.ground_force + S4 @ G0[:2] + r.friction * (r.normal.sum() + dsum @ G0), "friction")
         if en["grasp_force"] and grasp_force_limit is not None:
-            for sx in (1.0, -1.0):
-                for sy in (1.0, -1.0):
-                    for sz in (1.0, -1.0):
-                        row = np.zeros(n)
-                        row[s][:3] = (sx, sy, sz)
-                        add(row, grasp_force_limit, "grasp_force")
+            rows = np.zeros((8, 6))
+            rows[:, :3] = S8
+            add(k, rows, np.full(8, grasp_force_limit), "grasp_force")
         if en["torque"]:
-            for i in range(len(r.u0)):
-                for sign in (1.0, -1.0):
-                    row = np.zeros(n)
-                    row[s] = sign * r.U[i]
-                    add(row, r.u_max[i] - sign * (r.u0[i] - r.U[i] @ G0), "torque")
-    C = np.array(rows) if rows else np.zeros((0, n))
-    u = np.array(ub) if ub else np.zeros(0)
+            ok = np.isfinite(r.u_max)
+            U, c = r.U[ok], r.u0[ok] - r.U[ok] @ G0
+            add(k, np.vstack([U, -U]), np.concatenate([r.u_max[ok] - c, r.u_max[ok] + c]), "torque")
+    rows = blocks
+    C = np.vstack(rows) if rows else np.zeros((0, n))
+    u = np.concatenate(ub) if ub else np.zeros(0)
     qp = proxsuite.proxqp.dense.QP(n, 0, len(u))
     qp.settings.eps_abs = 1e-9
     qp.settings.initial_guess = proxsuite.proxqp.InitialGuess.NO_INITIAL_GUESS

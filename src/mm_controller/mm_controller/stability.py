@@ -26,6 +26,8 @@ import numpy as np
 
 from mm_dynamics.dynamics import wheel_ground_reactions
 
+from .geometry import cross3
+
 OK, WARN, ERROR = 0, 1, 2
 
 
@@ -49,10 +51,6 @@ def support_polygon(points: np.ndarray) -> np.ndarray:
     return np.array(lower[:-1] + upper[:-1])
 
 
-def _cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
-    return np.array([a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]])
-
-
 def force_angle_measure(contacts: np.ndarray, p_c: np.ndarray, f_r: np.ndarray, n_r: np.ndarray
                         ) -> tuple[float, np.ndarray]:
     """Papadopoulos–Rey force-angle measure α = min_i θ_i ‖f_r‖ [N rad] and the angles θ_i [rad].
@@ -72,9 +70,9 @@ def force_angle_measure(contacts: np.ndarray, p_c: np.ndarray, f_r: np.ndarray, 
         l = r - a * (a @ r)
         ln = np.linalg.norm(l)
         lh = l / ln
-        f_star = f_r - a * (a @ f_r) + _cross(lh, a * (a @ n_r)) / ln
+        f_star = f_r - a * (a @ f_r) + cross3(lh, a * (a @ n_r)) / ln
         fh = f_star / np.linalg.norm(f_star)
-        sign = 1.0 if _cross(lh, fh) @ a >= 0.0 else -1.0
+        sign = 1.0 if cross3(lh, fh) @ a >= 0.0 else -1.0
         theta[i] = sign * np.arccos(min(1.0, max(-1.0, float(fh @ lh))))
     return float(theta.min() * np.linalg.norm(f_r)), theta
 
@@ -148,7 +146,7 @@ def stability_margins(mm, q_seed: np.ndarray, eta: np.ndarray, eta_dot: np.ndarr
     W = np.zeros(6) if ee_wrench is None else np.asarray(ee_wrench, float)
     c = gr.com  # f_r, n_r from the momentum rate the ground reactions were solved with (same quantities)
     f_r = mm.data.mass[0] * mm.model.gravity.linear + W[:3] - gr.momentum_rate[:3]
-    n_r = W[3:] + _cross(gr.ee_point - c, W[:3]) - gr.momentum_rate[3:]
+    n_r = W[3:] + cross3(gr.ee_point - c, W[:3]) - gr.momentum_rate[3:]
     order = support_polygon(gr.contact_points)
     pts = gr.contact_points[order]
     alpha, _ = force_angle_measure(pts, c, f_r, n_r)

@@ -34,6 +34,7 @@ import pinocchio as pin
 from mm_dynamics.dynamics import actuator_names, ee_motion, operational_space, reduced_input
 
 from .augmented import augmented_object_model
+from .geometry import cross3
 from .trajectory import CarryTask
 
 
@@ -115,17 +116,17 @@ class CarryController:
         """(p, R, v, w, a, al) of robot r's grasp at time t."""
         o = self.task.object_motion(t)
         rw = o.R @ r.r_grasp
-        wxr = np.cross(o.w, rw)
+        wxr = cross3(o.w, rw)
         return (o.p + rw, o.R @ r.R_grasp, o.v + wxr, o.w,
-                o.a + np.cross(o.al, rw) + np.cross(o.w, wxr), o.al)
+                o.a + cross3(o.al, rw) + cross3(o.w, wxr), o.al)
 
     def _base_reference(self, r: RobotTaskFrame, t: float, q: np.ndarray) -> tuple[float, float, float]:
         """(ξ_ref [m/s], ξ̇_ff [m/s²], φ_ref [rad]) for a car-like base following its place in the formation."""
         g = self.gains
         F, sd, k = self.task.formation(t)
         rax = F.R @ np.array([r.axle_in_F[0], r.axle_in_F[1], 0.0])
-        v_ax = F.v + np.cross(F.w, rax)
-        a_ax = F.a + np.cross(F.al, rax) + np.cross(F.w, np.cross(F.w, rax))
+        v_ax = F.v + cross3(F.w, rax)
+        a_ax = F.a + cross3(F.al, rax) + cross3(F.w, cross3(F.w, rax))
         heading = F.R[:, 0]
         xi_ff = float(v_ax @ heading)
         xi_dot_ff = float(a_ax @ heading)

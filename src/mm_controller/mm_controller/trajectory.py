@@ -16,6 +16,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from .geometry import cross3
+
 
 def quintic(u: float) -> tuple[float, float, float]:
     """s(u), s'(u), s''(u) of the quintic 0 → 1 on u ∈ [0, 1] (zero end slopes and curvatures)."""
@@ -175,6 +177,6 @@ class CarryTask:
         z, zd, zdd = self.height(t)
         r = F.R @ self.r_FO
         ez = np.array([0.0, 0.0, 1.0])
-        wxr = np.cross(F.w, r)
+        wxr = cross3(F.w, r)
         return Motion(F.p + r + z * ez, F.R @ _rz(self.F0[2]).T @ self.R_o0, F.v + wxr + zd * ez, F.w,
-                      F.a + np.cross(F.al, r) + np.cross(F.w, wxr) + zdd * ez, F.al)
+                      F.a + cross3(F.al, r) + cross3(F.w, wxr) + zdd * ez, F.al)

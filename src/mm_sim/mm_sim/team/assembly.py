@@ -125,9 +125,11 @@ def _carry_team(scenario: Scenario, scheme: str, obj, ga, s0, G0, setups, subste
     task = scenario.task
     R_o0, p_o0 = obj.pose
     limit = obj.spec.limits.grasp_force
-    if limit is not None and abs(task.internal_force) >= limit:
-        raise ConfigError(scenario.source, "task.internal_force",
-                          f"{task.internal_force} N contradicts the object's grasp-force limit of {limit} N")
+    for g, w in G0.items():  # holding the object at all must respect its grasp-force limit
+        if limit is not None and np.linalg.norm(w[:3]) > limit:
+            raise ConfigError(scenario.source, "object.file",
+                              f"the static load at grasp {g!r} ({np.linalg.norm(w[:3]):.1f} N) exceeds the "
+                              f"object's grasp-force limit ({limit} N): limits and task contradict")
     regions = [e.grasp.region for e, *_ in setups]
     frames, axles = [], []
     for e, mm, q, eta, _, _ in setups:
