@@ -4,11 +4,12 @@ Variables: G = [G_1; …; G_m], the wrench each grasp exerts on the object (forc
 grasp point; world axes).  The object's net wrench at its mass center is A G with A_k = [[I, 0], [[r_k]×, I]],
 r_k = p_k − p_c.
 
-    minimize   w_track ‖A G − W_req‖² + w_int ‖G − G_nom‖²
+    minimize   w_track ‖A G − W_req‖² + w_int ‖G − G_nom‖² + w_smooth ‖G − G_prev‖²
     subject to, per robot k (linearized at the current state, W_k = −G_k the load on its end effector):
       wheel normal forces      N_k + D_k (W_k − W_k⁰) ≥ N_min,k                      (no tipping)
-      friction (aggregate)     |F_x| + |F_y| ≤ η Σ N   for the robot's total ground force (pyramid inside
-                               the cone; the per-wheel cone is what the margins monitor reports)
+      friction, every wheel    |F_long| + |F_lat| ≤ η F_n  (pyramid inside the cone |F_t| ≤ η F_n), with the
+                               tangential forces' sensitivity to G through the rolling-constraint multipliers
+                               (the end-effector load and the efforts it changes)
       grasp force              |G_x| + |G_y| + |G_z| ≤ f_max (an octahedron inside the ball ‖G_f‖ ≤ f_max:
                                utilization ≤ 1)
       actuator torques         |u_k⁰ + U_k (G_k − G_k⁰)| ≤ u_max,k
@@ -46,7 +47,8 @@ class RobotLimits:
     normal: np.ndarray          # (w,) wheel normal forces at the load W⁰ [N]
     D: np.ndarray               # (w, 6) ∂N/∂W
     n_min: np.ndarray           # (w,) [N]
-    ground_force: np.ndarray    # (2,) horizontal total ground force at W⁰ [N]; ∂/∂W_xy = −1
+    tangential: np.ndarray      # (2w,) [longitudinal, lateral] ground force of every wheel at W⁰ [N]
+    T: np.ndarray               # (2w, 6) ∂tangential/∂G
     friction: float             # η
     u0: np.ndarray              # (n_u,) efforts at G⁰ [N m]
     U: np.ndarray               # (n_u, 6) ∂u/∂G
@@ -67,12 +69,17 @@ GROUPS = ("normal", "friction", "grasp_force", "torque")
 
 def distribute(A: np.ndarray, W_req: np.ndarray, G_nom: np.ndarray, robots: list[RobotLimits],
                grasp_force_limit: float | None, enabled: dict | None = None,
-               w_track: float = 1.0, w_int: float = 1e-4) -> Distribution:
-    """Solve the distribution QP; ``enabled`` maps a group of GROUPS to False to drop it."""
+               w_track: float = 1.0, w_int: float = 1e-4, G_prev: np.ndarray | None = None,
+               w_smooth: float = 1e-3) -> Distribution:
+    """Solve the distribution QP; ``enabled`` maps a group of GROUPS to False to drop it; ``G_prev`` (the last
+    solution) adds w_smooth ‖G − G_prev‖², which keeps the distribution from chattering on active bounds."""
     en = {g: True for g in GROUPS} if enabled is None else {g: enabled.get(g, True) for g in GROUPS}
     n = G_nom.size
     H = w_track * A.T @ A + w_int * np.eye(n)
     g = -w_track * A.T @ W_req - w_int * G_nom
+    if G_prev is not None:
+        H = H + w_smooth * np.eye(n)
+        g = g - w_smooth * G_prev
     blocks, ub, tags = [], [], []
     S4 = np.array([[1.0, 1.0], [1.0, -1.0], [-1.0, 1.0], [-1.0, -1.0]])
     S8 = np.array([[sx, sy, sz] for sx in (1.0, -1.0) for sy in (1.0, -1.0) for sz in (1.0, -1.0)])
@@ -89,12 +96,11 @@ def distribute(A: np.ndarray, W_req: np.ndarray, G_nom: np.ndarray, robots: list
         if en["normal"]:  # N + D (W − W⁰) ≥ N_min with W = −G:  D G ≤ N − N_min + D G⁰
             add(k, r.D, r.normal - r.n_min + r.D @ G0, "normal")
         if en["friction"]:
-            # F = F⁰ + (G − G⁰)_xy;  s·F ≤ η ΣN(G) with ΣN(G) = ΣN⁰ − Σ_j D_j (G − G⁰)
-            dsum = r.D.sum(axis=0)
-            rows = np.zeros((4, 6))
-            rows[:, :2] = S4
-            rows += r.friction * dsum
-            add(k, rows, -S4 @ r.ground_force + S4 @ G0[:2] + r.friction * (r.normal.sum() + dsum @ G0), "friction")
+            # per wheel j: s·F_t,j(G) ≤ η N_j(G), F_t = F_t⁰ + T (G − G⁰), N = N⁰ − D (G − G⁰)
+            for j in range(len(r.normal)):
+                Tj = r.T[2 * j:2 * j + 2]
+                rows = S4 @ Tj + r.friction * r.D[j]
+                add(k, rows, r.friction * r.normal[j] - S4 @ r.tangential[2 * j:2 * j + 2] + rows @ G0, "friction")
         if en["grasp_force"] and grasp_force_limit is not None:
             rows = np.zeros((8, 6))
             rows[:, :3] = S8

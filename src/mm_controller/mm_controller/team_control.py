@@ -75,7 +75,7 @@ class RobotTaskFrame:
 class DistributionSettings:
     """The force-distribution QP (force_distribution.py): N_min as a fraction of each wheel's static load,
     the object's grasp-force limit [N], an internal-force setpoint [N] (tension between each grasp and the
-    grasps' centroid) and which constraint groups are on."""
+    grasps' centroid, ramped in over the task's initial hold) and which constraint groups are on."""
 
     n_min_fraction: float = 0.10
     grasp_force_limit: float | None = None
@@ -171,39 +171,54 @@ class CarryController:
         G_nom = F_all - own  # the object's share: what each grasp must exert on the object
         maps = [self._actuator_map(r, osps[k], st[0], st[1], t) for k, (r, st) in enumerate(zip(self.robots, states))]
         if self.distribution is not None:
-            G = self._distribute(p_now, G_nom, own, maps, states)
+            G = self._distribute(p_now, G_nom, own, maps, states, t)
         else:
             G = G_nom
         self.last_G = G
         return [Bp @ (JT @ (own[6 * k:6 * k + 6] + G[6 * k:6 * k + 6])) + null for k, (Bp, JT, null) in enumerate(maps)]
 
-    def _distribute(self, p_now, G_nom, own, maps, states) -> np.ndarray:
+    def _distribute(self, p_now, G_nom, own, maps, states, t: float) -> np.ndarray:
         from .force_distribution import RobotLimits, distribute, object_wrench_map
         from .stability import normal_force_sensitivity
-        from mm_dynamics.dynamics import wheel_ground_reactions
+        from mm_dynamics.dynamics import ee_jacobian, wheel_ground_reactions
 
         cfg = self.distribution
         m = len(self.robots)
         A = object_wrench_map(p_now, p_now.mean(axis=0))
         if cfg.internal_force:
+            # the setpoint ramps in over the initial hold (a step of internal force would jolt the bases)
+            from .trajectory import quintic
+
+            f_int = cfg.internal_force * quintic(t / max(self.task.hold, 1e-9))[0]
             d = p_now - p_now.mean(axis=0)
-            raw = np.concatenate([np.concatenate([cfg.internal_force * dk / np.linalg.norm(dk), np.zeros(3)])
-                                  for dk in d])
+            raw = np.concatenate([np.concatenate([f_int * dk / np.linalg.norm(dk), np.zeros(3)]) for dk in d])
             G_nom = G_nom + raw - np.linalg.pinv(A) @ (A @ raw)  # internal: no net wrench on the object
         limits = []
         for k, (r, st) in enumerate(zip(self.robots, states)):
             q, eta = st[0], st[1]
             ed = st[2] if len(st) > 2 else np.zeros(r.mm.n_eta)
-            W0 = st[3] if len(st) > 3 else -G_nom[6 * k:6 * k + 6]
+            # linearize about the last commanded distribution (the measured load lags it by a step, and a
+            # constraint bound moving with the measurement makes an oscillating fixed-point loop)
+            if self.last_G is not None:
+                W0 = -self.last_G[6 * k:6 * k + 6]
+            else:
+                W0 = st[3] if len(st) > 3 else -G_nom[6 * k:6 * k + 6]
             Bp, JT, null = maps[k]
             u0 = Bp @ (JT @ (own[6 * k:6 * k + 6] - W0)) + null
             gr = wheel_ground_reactions(r.mm, q, eta, ed, u0, W0)
             D = normal_force_sensitivity(gr.contact_points, gr.com, gr.ee_point)
             if r.n_min is None:
                 r.n_min = cfg.n_min_fraction * gr.normal  # the static start sets N_min
-            limits.append(RobotLimits(gr.normal, D, r.n_min, gr.momentum_rate[:2] - W0[:2],
-                                      r.mm.spec.platform.friction, u0, Bp @ JT, r.u_max, W0))
-        sol = distribute(A, A @ G_nom, G_nom, limits, cfg.grasp_force_limit, cfg.enabled)
+            U = Bp @ JT
+            # tangential forces: λ = P resid[rows], resid = rnea − joint(u) − J_eeᵀ W with W = −G, u = u⁰ + U ΔG
+            J_ee = ee_jacobian(r.mm, r.mm.pin_configuration(q))
+            rows = gr.multiplier_rows
+            T = gr.multiplier_map @ (J_ee.T[rows] - (r.mm._actuator_maps.joint @ U)[rows])
+            tang = np.empty(2 * len(gr.normal))
+            tang[0::2], tang[1::2] = gr.longitudinal, gr.lateral
+            limits.append(RobotLimits(gr.normal, D, r.n_min, tang, T, r.mm.spec.platform.friction, u0, U,
+                                      r.u_max, W0))
+        sol = distribute(A, A @ G_nom, G_nom, limits, cfg.grasp_force_limit, cfg.enabled, G_prev=self.last_G)
         self.last_distribution = sol
         return sol.G
 

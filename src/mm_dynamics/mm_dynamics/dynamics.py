@@ -305,6 +305,8 @@ class GroundReactions:
     contact_points: np.ndarray  # (w, 3) world
     headings: np.ndarray        # (w, 3) world x_w
     residual: np.ndarray
+    multiplier_map: np.ndarray | None = None  # (2w, r) ∂[longitudinal, lateral per wheel]/∂(generalized force
+    multiplier_rows: list | None = None       # on the velocity rows ``multiplier_rows``): the tangential solve
     com: np.ndarray | None = None          # (3,) whole-robot mass center [m]
     momentum_rate: np.ndarray | None = None  # (6,) ḣ: linear [N] and angular about the mass center [N m]
     ee_point: np.ndarray | None = None     # (3,) end-effector point [m]
@@ -333,7 +335,8 @@ def wheel_ground_reactions(mm, q_seed: np.ndarray, eta: np.ndarray, eta_dot: np.
         resid -= ee_jacobian(mm, qp).T @ W
     spins = [] if braked else [wi.spin_v for wi in mm.wheels]
     rows = [0, 1, 2] + spins + [wi.swivel_v for wi in mm.wheels if wi.swivel_v >= 0]
-    lam = np.linalg.lstsq(A[:, rows].T, resid[rows], rcond=None)[0]
+    P = np.linalg.pinv(A[:, rows].T)
+    lam = P @ resid[rows]
     nw = len(mm.wheels)
     pin.forwardKinematics(model, data, qp)
     pin.updateFramePlacements(model, data)
@@ -365,8 +368,8 @@ def wheel_ground_reactions(mm, q_seed: np.ndarray, eta: np.ndarray, eta_dot: np.
     total[2] += normal.sum()
     total[3] += rel[:, 1] @ normal
     total[4] += -rel[:, 0] @ normal
-    return GroundReactions(lam[0::2].copy(), lam[1::2].copy(), normal, pts, heads, dhg - total, c.copy(), dhg,
-                           p_ee.copy())
+    return GroundReactions(lam[0::2].copy(), lam[1::2].copy(), normal, pts, heads, dhg - total, P, rows, c.copy(),
+                           dhg, p_ee.copy())
 
 
 def kinetic_energy(mm, q_seed: np.ndarray, eta: np.ndarray) -> float:
