@@ -40,3 +40,18 @@ def ackermann():
 
 
 ALL_ROBOTS = ["example1_tricycle", "example1_tricycle_arm", "diff_drive_castor", "ackermann4"]
+
+
+def scenario_copy(source: Path, tmp_path: Path, mutate=lambda d: None, name: str = "scenario.yaml") -> Path:
+    """A team scenario file rewritten with absolute robot/object paths, changed by ``mutate``, in tmp_path."""
+    import yaml
+
+    d = yaml.safe_load(source.read_text())
+    if "object" in d:
+        d["object"]["file"] = str((source.parent / d["object"]["file"]).resolve())
+    for r in d["robots"]:
+        r["robot"] = str((source.parent / r["robot"]).resolve())
+    mutate(d)
+    path = tmp_path / name
+    path.write_text(yaml.safe_dump(d))
+    return path

@@ -9,20 +9,13 @@ import numpy as np
 import pytest
 import yaml
 
-from conftest import CONFIG
+from conftest import CONFIG, scenario_copy
 
 CARRY = CONFIG / "scenarios" / "two_mm_beam.yaml"
 
 
 def carry_scenario(tmp_path: Path, mutate=lambda d: None, name: str = "carry.yaml") -> Path:
-    d = yaml.safe_load(CARRY.read_text())
-    d["object"]["file"] = str((CARRY.parent / d["object"]["file"]).resolve())
-    for r in d["robots"]:
-        r["robot"] = str((CARRY.parent / r["robot"]).resolve())
-    mutate(d)
-    path = tmp_path / name
-    path.write_text(yaml.safe_dump(d))
-    return path
+    return scenario_copy(CARRY, tmp_path, mutate, name)
 
 
 @pytest.fixture(scope="module")

@@ -16,7 +16,7 @@ import numpy as np
 import pytest
 import yaml
 
-from conftest import CONFIG
+from conftest import CONFIG, scenario_copy
 
 SCENARIO = CONFIG / "scenarios" / "two_mm_beam_hold.yaml"
 MM = Path(sys.executable).parent / "mm"
@@ -24,15 +24,8 @@ LIFT = {"type": "lift", "height": 0.1, "start": 0.5, "duration": 2.0}
 
 
 def write_scenario(tmp_path: Path, mutate=lambda d: None, name: str = "team.yaml") -> Path:
-    """two_mm_beam with absolute file paths, changed by ``mutate``, written to tmp_path."""
-    d = yaml.safe_load(SCENARIO.read_text())
-    d["object"]["file"] = str((SCENARIO.parent / d["object"]["file"]).resolve())
-    for r in d["robots"]:
-        r["robot"] = str((SCENARIO.parent / r["robot"]).resolve())
-    mutate(d)
-    path = tmp_path / name
-    path.write_text(yaml.safe_dump(d))
-    return path
+    """two_mm_beam_hold with absolute file paths, changed by ``mutate``, written to tmp_path."""
+    return scenario_copy(SCENARIO, tmp_path, mutate, name)
 
 
 def lift(macro: float, control_hz: float | None = None):

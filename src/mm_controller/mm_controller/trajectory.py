@@ -16,6 +16,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from mm_dynamics.dynamics import FrameMotion
+
 from .geometry import cross3
 
 
@@ -83,18 +85,6 @@ class PlanarPath:
                 float(np.interp(s, self.s, self.yaw)))
 
 
-@dataclass(frozen=True)
-class Motion:
-    """Pose, twist and acceleration of a frame (world): p [m], R, v [m/s], w [rad/s], a [m/s²], al [rad/s²]."""
-
-    p: np.ndarray
-    R: np.ndarray
-    v: np.ndarray
-    w: np.ndarray
-    a: np.ndarray
-    al: np.ndarray
-
-
 def _rz(yaw: float) -> np.ndarray:
     c, s = math.cos(yaw), math.sin(yaw)
     return np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
@@ -156,7 +146,7 @@ class CarryTask:
         q, dq, ddq = quintic((t - self.t_down) / self.lift_time)
         return self.lift * (1 - q), -self.lift * dq / self.lift_time, -self.lift * ddq / self.lift_time ** 2
 
-    def formation(self, t: float) -> tuple[Motion, float, float]:
+    def formation(self, t: float) -> tuple[FrameMotion, float, float]:
         """Motion of the formation frame F (on the ground), its path speed ṡ [m/s] and curvature κ [1/m]."""
         s, sd, sdd = self.arc_length(t)
         x, y, yaw = self.path.pose(s)
@@ -169,14 +159,14 @@ class CarryTask:
         p = np.array([x0, y0, 0.0]) + R0 @ np.array([x, y, 0.0])
         w = np.array([0.0, 0.0, sd * k])
         al = np.array([0.0, 0.0, sdd * k + sd * sd * dk])
-        return Motion(p, _rz(yaw_w), sd * t_hat, w, sdd * t_hat + sd * sd * k * n_hat, al), sd, k
+        return FrameMotion(p, _rz(yaw_w), sd * t_hat, w, sdd * t_hat + sd * sd * k * n_hat, al), sd, k
 
-    def object_motion(self, t: float) -> Motion:
+    def object_motion(self, t: float) -> FrameMotion:
         """Desired motion of the object frame: rigid on F, raised by the lift profile."""
         F, _, _ = self.formation(t)
         z, zd, zdd = self.height(t)
         r = F.R @ self.r_FO
         ez = np.array([0.0, 0.0, 1.0])
         wxr = cross3(F.w, r)
-        return Motion(F.p + r + z * ez, F.R @ _rz(self.F0[2]).T @ self.R_o0, F.v + wxr + zd * ez, F.w,
+        return FrameMotion(F.p + r + z * ez, F.R @ _rz(self.F0[2]).T @ self.R_o0, F.v + wxr + zd * ez, F.w,
                       F.a + cross3(F.al, r) + cross3(F.w, wxr) + zdd * ez, F.al)

@@ -383,9 +383,9 @@ def potential_energy(mm, q_seed: np.ndarray) -> float:
     return float(pin.computePotentialEnergy(mm.model, mm.data, mm.pin_configuration(q_seed)))
 
 
-@dataclass
-class EndEffectorMotion:
-    """Pose, twist and classical acceleration of the end-effector frame (world axes, at the ee point)."""
+@dataclass(frozen=True)
+class FrameMotion:
+    """Pose, twist and classical acceleration of a frame (world axes, at the frame's origin)."""
 
     p: np.ndarray    # (3,) position [m]
     R: np.ndarray    # (3,3) world ← ee
@@ -395,7 +395,7 @@ class EndEffectorMotion:
     al: np.ndarray   # (3,) [rad/s²]
 
 
-def ee_motion(mm, q_seed: np.ndarray, eta: np.ndarray, eta_dot: np.ndarray | None = None) -> EndEffectorMotion:
+def ee_motion(mm, q_seed: np.ndarray, eta: np.ndarray, eta_dot: np.ndarray | None = None) -> FrameMotion:
     """End-effector motion from (q, η, η̇): v_ee = J η, a_ee = J η̇ + J̇ η (zero η̇ if not given)."""
     if braked_platform(mm, eta, slice(mm.eta_arm0, None)) and (eta_dot is None or not np.any(eta_dot[:mm.eta_arm0])):
         _, qp, v = braked_state(mm, q_seed, eta)  # platform at rest: v = [0; η_arm], a = [0; η̇_arm]
@@ -410,5 +410,5 @@ def ee_motion(mm, q_seed: np.ndarray, eta: np.ndarray, eta_dot: np.ndarray | Non
     M = pin.updateFramePlacement(model, data, mm.ee_frame)
     vel = pin.getFrameVelocity(model, data, mm.ee_frame, LWA)
     acc = pin.getFrameClassicalAcceleration(model, data, mm.ee_frame, LWA)
-    return EndEffectorMotion(M.translation.copy(), M.rotation.copy(), vel.linear.copy(), vel.angular.copy(),
+    return FrameMotion(M.translation.copy(), M.rotation.copy(), vel.linear.copy(), vel.angular.copy(),
                              acc.linear.copy(), acc.angular.copy())

@@ -11,7 +11,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from mm_dynamics.dynamics import (EndEffectorMotion, actuator_names, ee_motion, forward_dynamics, kinetic_energy,
+from mm_dynamics.dynamics import (FrameMotion, actuator_names, ee_motion, forward_dynamics, kinetic_energy,
                                   operational_space, potential_energy)
 from mm_dynamics.integrator import rk4_step
 
@@ -26,7 +26,7 @@ class RobotStep:
     eta: np.ndarray
     eta_dot: np.ndarray
     work: float
-    ee: EndEffectorMotion
+    ee: FrameMotion
 
 
 class RobotSide:
