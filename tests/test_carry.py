@@ -108,3 +108,38 @@ def test_impossible_carry_task_is_refused_before_running(tmp_path, label, mutate
     assert res.returncode == 2, res.stdout + res.stderr
     lines = res.stderr.strip().splitlines()
     assert len(lines) == 1 and message in lines[0], res.stderr
+
+
+TIPPING = CONFIG / "scenarios" / "tipping.yaml"
+
+
+def test_tipping_without_margin_constraints(tmp_path):
+    """tipping.yaml with the normal-force and friction constraints off: the tension setpoint unloads a wheel
+    (a predicted normal force ≤ 0, an ERROR event)."""
+    from mm_sim.scenario import load_scenario
+    from mm_sim.team_runner import run_team
+
+    path = scenario_copy(TIPPING, tmp_path, lambda d: d["task"].update(constraints={"normal": False,
+                                                                                     "friction": False}))
+    res = run_team(load_scenario(path), duration=4.0)
+    assert min(v[0] for v in res.min_margins.values()) <= 0.0
+    assert any("ERROR: tipping" in e for e in res.events), res.events
+
+
+def test_tipping_with_margin_constraints(tmp_path):
+    """The same task with the constraints on: every wheel keeps N_min for the whole run, no ERROR, and the log
+    (asymmetric grasps, through the turn) reaches its goal within 5 cm and 5°."""
+    from mm_sim.scenario import load_scenario
+    from mm_sim.team_runner import run_team
+
+    res = run_team(load_scenario(scenario_copy(TIPPING, tmp_path)))
+    assert min(rep.normal_margin for row in res.stability for rep in row) >= 0.0
+    assert not any("ERROR" in e for e in res.events), res.events
+    task = res.team.task
+    p_end, R_end = res.object_pose[-1]
+    goal = task.object_motion(task.end_time)
+    assert np.linalg.norm(p_end - goal.p) <= 0.05
+    yaw_err = np.degrees(abs(np.arctan2(R_end[1, 0], R_end[0, 0]) - np.pi / 2))
+    assert yaw_err <= 5.0
+    err = np.array(res.tracking_error)
+    assert err[:, 0].max() <= 0.02 and np.degrees(err[:, 1].max()) <= 2.0  # asymmetric grasps through the turn

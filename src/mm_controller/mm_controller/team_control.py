@@ -33,7 +33,7 @@ import pinocchio as pin
 
 from mm_dynamics.dynamics import actuator_names, ee_motion, operational_space, reduced_input
 
-from .augmented import augmented_object_model
+from .augmented import augmented_object_model, object_rotation
 from .geometry import cross3
 from .trajectory import CarryTask
 
@@ -68,7 +68,8 @@ class RobotTaskFrame:
     wheelbase: float           # [m] from the rear axle to the steered wheel
     q_arm0: np.ndarray         # posture [rad]
     u_max: np.ndarray | None = None   # actuator effort limits [N m] (inf where none is known)
-    n_min: np.ndarray | None = None   # wheel normal-force floor [N] (set from the static start)
+    n_min: np.ndarray | None = None   # wheel normal-force floor N_min [N] (set from the static start)
+    n_floor: np.ndarray | None = None  # what the QP keeps: N_min + the cushion [N]
 
 
 @dataclass(frozen=True)
@@ -81,6 +82,8 @@ class DistributionSettings:
     grasp_force_limit: float | None = None
     internal_force: float = 0.0
     enabled: dict | None = None
+    cushion: float = 0.05            # the QP keeps N ≥ N_min + 5 % of static and |F_t| ≤ 0.95 η N: room for the
+                                     # one control step its linearization lags the motion
 
 
 def _log3(R: np.ndarray) -> np.ndarray:
@@ -91,7 +94,9 @@ class CarryController:
     """u_k for every robot (order of ``robots``) at time t from their states; see the module docstring.
 
     condensed : (M0, C0, K0) of the object at the grasps (grasp order = robot order, world axes at the start)
-    f_grasp_gravity : (6m,) the object's weight condensed at the grasps (Ψᵀ f_g) [N, N m]
+    f_grasp_gravity : (6m, 3) the object's weight condensed at the grasps per unit gravity along the reference
+        axes x, y, z (Ψᵀ f_g(e_i)) [N, N m per m/s²]: as the object turns, its weight's share of every grasp
+        (moments of the overhangs included) turns with it — F_g = R̄ Ψᵀ f_g(R_oᵀ g)
     p_ref, R_ref : grasp positions / orientations at the start (the condensation's reference)
     """
 
@@ -109,6 +114,7 @@ class CarryController:
         self.C0 = np.zeros_like(condensed[1])
         self.K0 = np.zeros_like(condensed[2])
         self.f_g = np.asarray(f_grasp_gravity, float)
+        self.gravity = np.array([0.0, 0.0, -9.81])
         self.p_ref, self.R_ref = np.asarray(p_ref, float), np.asarray(R_ref, float)
 
     # -------------------------------------------------------------- per robot pieces
@@ -164,8 +170,10 @@ class CarryController:
             p_now[k], R_now[k] = ee.p, ee.R
             Pdot[6 * k:6 * k + 6] = np.concatenate([ee.v, ee.w])
             osps.append(osp)
+        Ro = object_rotation(R_now, self.R_ref)
+        F_grav = np.kron(np.eye(2 * m), Ro) @ (self.f_g @ (Ro.T @ self.gravity))
         aug = augmented_object_model(self.M0, self.C0, self.K0, self.p_ref, self.R_ref, p_now, R_now, Pdot,
-                                     [(o.Lambda, o.mu, o.nu, np.zeros(6)) for o in osps], F_i=self.f_g)
+                                     [(o.Lambda, o.mu, o.nu, np.zeros(6)) for o in osps], F_i=F_grav)
         F_all = aug.Lambda @ a_star + aug.mu + aug.nu - aug.F
         own = np.concatenate([o.Lambda @ a_star[6 * k:6 * k + 6] + o.mu + o.nu for k, o in enumerate(osps)])
         G_nom = F_all - own  # the object's share: what each grasp must exert on the object
@@ -209,6 +217,7 @@ class CarryController:
             D = normal_force_sensitivity(gr.contact_points, gr.com, gr.ee_point)
             if r.n_min is None:
                 r.n_min = cfg.n_min_fraction * gr.normal  # the static start sets N_min
+                r.n_floor = r.n_min + cfg.cushion * gr.normal
             U = Bp @ JT
             # tangential forces: λ = P resid[rows], resid = rnea − joint(u) − J_eeᵀ W with W = −G, u = u⁰ + U ΔG
             J_ee = ee_jacobian(r.mm, r.mm.pin_configuration(q))
@@ -216,8 +225,8 @@ class CarryController:
             T = gr.multiplier_map @ (J_ee.T[rows] - (r.mm._actuator_maps.joint @ U)[rows])
             tang = np.empty(2 * len(gr.normal))
             tang[0::2], tang[1::2] = gr.longitudinal, gr.lateral
-            limits.append(RobotLimits(gr.normal, D, r.n_min, tang, T, r.mm.spec.platform.friction, u0, U,
-                                      r.u_max, W0))
+            limits.append(RobotLimits(gr.normal, D, r.n_floor, tang, T,
+                                      (1.0 - cfg.cushion) * r.mm.spec.platform.friction, u0, U, r.u_max, W0))
         sol = distribute(A, A @ G_nom, G_nom, limits, cfg.grasp_force_limit, cfg.enabled, G_prev=self.last_G)
         self.last_distribution = sol
         return sol.G

@@ -79,6 +79,7 @@ class _Monitor:
         self.static = [self._report(r, None) for r in team.robots]
         self.latest = list(self.static)
         self.levels = [rep.level for rep in self.static]
+        self.kinds = [set() for _ in self.static]
         self.min = {r.name: [np.inf, np.inf, np.inf] for r in team.robots}
         self.events: list[str] = []
         self.update()
@@ -93,10 +94,13 @@ class _Monitor:
             self.latest[k] = rep
             m = self.min[r.name]
             m[0], m[1], m[2] = min(m[0], rep.min_normal), min(m[1], rep.force_angle), min(m[2], rep.zmp_margin)
-            if rep.level != self.levels[k]:
+            kinds = {msg.split(":")[0] for msg in rep.messages}
+            fresh = [msg for msg in rep.messages if msg.split(":")[0] not in self.kinds[k]]
+            if rep.level != self.levels[k] or fresh:  # a change of level, or a new kind of condition
                 self.events.append(f"t={self.team.t:.3f} s {r.name}: {LEVELS[rep.level]}: "
-                                   f"{'; '.join(rep.messages) or 'margins back above their thresholds'}")
+                                   f"{'; '.join(fresh or rep.messages) or 'margins back above their thresholds'}")
                 self.levels[k] = rep.level
+            self.kinds[k] = kinds
 
 
 def _desired_pose(res: "TeamResult", t: float) -> tuple[np.ndarray, np.ndarray]:

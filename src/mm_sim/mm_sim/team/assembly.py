@@ -155,12 +155,12 @@ def _carry_team(scenario: Scenario, scheme: str, obj, ga, s0, G0, setups, subste
     cond = condensed_at_grasps(obj)
     order = np.concatenate([np.arange(6 * cond.names.index(g), 6 * cond.names.index(g) + 6) for g in regions])
     M0, C0, K0 = (X[np.ix_(order, order)] for X in (cond.M0, cond.C0, cond.K0))
-    f_g = np.asarray(cond.Psi.T @ ga.f_gravity).ravel()[order]
+    f_g = np.column_stack([np.asarray(cond.Psi.T @ obj.gravity_force(e)).ravel()[order] for e in np.eye(3)])
     path = PlanarPath(PathSpec(task.path, task.transition))
     carry = CarryTask(path, p_o0, R_o0, F0, hold=task.start, lift=task.height, lift_time=task.duration,
                       speed=task.speed, ramp=task.ramp)
-    dist = DistributionSettings(scenario.n_min_fraction, obj.spec.limits.grasp_force, task.internal_force,
-                                dict(task.constraints))
+    dist = DistributionSettings(n_min_fraction=scenario.n_min_fraction, grasp_force_limit=obj.spec.limits.grasp_force,
+                                internal_force=task.internal_force, enabled=dict(task.constraints))
     ctrl = CarryController(robots_cfg, (M0, C0, K0), f_g, np.array(p_ref), np.array(R_ref), carry,
                            distribution=dist)
     robots = []
