@@ -51,6 +51,7 @@ def test_carry_follows_the_path_and_sets_down(carry_run):
 def test_carry_keeps_utilization_and_margins(carry_run):
     res = carry_run
     assert max(res.utilization) <= 1.0
+    assert "grasp_force" in res.team.controller.bound  # the tension setpoint is capped by the grasp limit
     for name, (n_min, alpha, zmp) in res.min_margins.items():
         assert n_min > 0.0 and alpha > 0.0 and zmp > 0.0, (name, n_min, alpha, zmp)
     assert not any("ERROR" in e for e in res.events), res.events
@@ -133,6 +134,7 @@ def test_tipping_with_margin_constraints(tmp_path):
     from mm_sim.team_runner import run_team
 
     res = run_team(load_scenario(scenario_copy(TIPPING, tmp_path)))
+    assert {"normal", "friction", "torque"} <= set(res.team.controller.bound)  # each shaped the run
     assert min(rep.normal_margin for row in res.stability for rep in row) >= 0.0
     assert not any("ERROR" in e for e in res.events), res.events
     task = res.team.task

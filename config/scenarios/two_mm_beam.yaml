@@ -22,6 +22,8 @@ task:
   ramp: 2.0          # s
   transition: 0.5    # m of clothoid into and out of the turn
   path: [{straight: 0.68}, {turn: 90.0, radius: 2.0}, {straight: 0.68}]
+  internal_force: 145.0   # N of tension between the grasps (keeps the beam straight); the grasp-force limit
+                          # (150 N) caps it: the QP's grasp-force constraint binds from the first second
 robots:
   - name: mm1
     robot: ../robots/field_carrier.yaml

@@ -106,6 +106,7 @@ class CarryController:
         self.robots, self.task, self.gains, self.distribution = robots, task, gains, distribution
         self.last_G = None
         self.last_distribution = None
+        self.bound = {}   # constraint group -> first time [s] it was active (which limits shaped the run)
         # only the object's inertia (M0) and weight are fed forward: a sampled cancellation of its elastic
         # and damping forces (K0 δP, C0 Ṗ; K0 of the beam's grasp-to-grasp tie ~ 10⁶ N/m) at the control rate
         # destabilizes the loop (measured: the two_mm_beam carry diverges within 0.6 s with them, and with every
@@ -229,6 +230,9 @@ class CarryController:
                                       (1.0 - cfg.cushion) * r.mm.spec.platform.friction, u0, U, r.u_max, W0))
         sol = distribute(A, A @ G_nom, G_nom, limits, cfg.grasp_force_limit, cfg.enabled, G_prev=self.last_G)
         self.last_distribution = sol
+        for grp, on in sol.active.items():
+            if on:
+                self.bound.setdefault(grp, t)
         return sol.G
 
     def _actuator_map(self, r: RobotTaskFrame, osp, q, eta, t: float):

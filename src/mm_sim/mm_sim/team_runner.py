@@ -36,6 +36,7 @@ from .team.assembly import build_team, smooth_step
 from .team.coupled import TeamSimulation
 
 LEVELS = ("OK", "WARN", "ERROR")
+RECOVERY = 20  # control steps a lower level must hold before it is reported
 
 
 @dataclass
@@ -80,6 +81,7 @@ class _Monitor:
         self.latest = list(self.static)
         self.levels = [rep.level for rep in self.static]
         self.kinds = [set() for _ in self.static]
+        self.below = [0 for _ in self.static]
         self.min = {r.name: [np.inf, np.inf, np.inf] for r in team.robots}
         self.events: list[str] = []
         self.update()
@@ -94,13 +96,19 @@ class _Monitor:
             self.latest[k] = rep
             m = self.min[r.name]
             m[0], m[1], m[2] = min(m[0], rep.min_normal), min(m[1], rep.force_angle), min(m[2], rep.zmp_margin)
-            kinds = {msg.split(":")[0] for msg in rep.messages}
-            fresh = [msg for msg in rep.messages if msg.split(":")[0] not in self.kinds[k]]
-            if rep.level != self.levels[k] or fresh:  # a change of level, or a new kind of condition
+            kind = lambda msg: msg.split(":")[0].split(" ")[0]  # noqa: E731 — tipping, skid, force-angle, low
+            kinds = {kind(msg) for msg in rep.messages}
+            fresh = [msg for msg in rep.messages if kind(msg) not in self.kinds[k]]
+            # events: a rise of the level or a new kind of condition at once; a recovery once it has held
+            # for RECOVERY control steps (a margin hovering at its threshold does not flood the log)
+            self.below[k] = self.below[k] + 1 if rep.level < self.levels[k] else 0
+            if rep.level > self.levels[k] or fresh or self.below[k] >= RECOVERY:
                 self.events.append(f"t={self.team.t:.3f} s {r.name}: {LEVELS[rep.level]}: "
                                    f"{'; '.join(fresh or rep.messages) or 'margins back above their thresholds'}")
                 self.levels[k] = rep.level
-            self.kinds[k] = kinds
+                self.below[k] = 0
+                self.kinds[k] = set()
+            self.kinds[k] |= kinds
 
 
 def _desired_pose(res: "TeamResult", t: float) -> tuple[np.ndarray, np.ndarray]:
@@ -227,6 +235,10 @@ def team_summary_lines(res: TeamResult) -> list[str]:
     err = np.array(res.tracking_error)
     lines.append(f"  object tracking error max {1e3 * err[:, 0].max():.2f} mm, {np.degrees(err[:, 1].max()):.3f} deg")
     lines.append(f"  energy balance |E - E0 - W_act| max {np.abs(res.energy_balance).max():.2e} J")
+    ctrl = team.controller
+    if ctrl is not None and getattr(ctrl, "bound", None) is not None:
+        bound = ", ".join(f"{g} (from t={t:.2f} s)" for g, t in ctrl.bound.items()) or "none"
+        lines.append(f"  distribution QP constraints that bound: {bound}")
     for ev in res.events:
         lines.append(f"  event: {ev}")
     if res.bag is not None:
