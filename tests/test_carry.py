@@ -145,3 +145,58 @@ def test_tipping_with_margin_constraints(tmp_path):
     assert yaw_err <= 5.0
     err = np.array(res.tracking_error)
     assert err[:, 0].max() <= 0.02 and np.degrees(err[:, 1].max()) <= 2.0  # asymmetric grasps through the turn
+
+
+def test_margin_normals_equal_the_motion_in_the_turn(tmp_path):
+    """In the turn of two_mm_beam (bases driving and steering), every robot's wheel normal forces from the
+    margin module equal those implied by the simulated motion: the rate of change of its momentum about a
+    fixed ground point by central differences of the integrated motion (same efforts and load), balanced by
+    gravity, the end-effector load and the ground — to 1e-6 relative."""
+    import pinocchio as pin
+
+    from mm_controller.stability import stability_margins
+    from mm_dynamics.integrator import rk4_step
+    from mm_dynamics.nonholonomic import constrained_state
+    from mm_sim.scenario import load_scenario
+    from mm_sim.team.assembly import build_team
+
+    team = build_team(load_scenario(carry_scenario(tmp_path)))
+    while team.t < 12.0:  # inside the 90° turn
+        team.step()
+    for r in team.robots:
+        mm = r.mm
+        assert abs(r.eta[0]) > 0.1 and abs(r.q[3]) > 0.2  # driving and steering
+        rep = stability_margins(mm, r.q, r.eta, r.eta_dot, r.u, r.load)
+        model, data = mm.model, mm.data
+
+        def momentum_about(q, eta, O):
+            _, _, _, qp, v = constrained_state(mm, q, eta)
+            pin.computeCentroidalMomentum(model, data, qp, v)
+            c = data.com[0].copy()
+            return np.concatenate([data.hg.linear, data.hg.angular + np.cross(c - O, data.hg.linear)]), c, qp
+
+        def shifted(dt):
+            q, eta = r.q, r.eta
+            for _ in range(2):
+                q, eta, _ = rk4_step(mm, 0.0, q, eta, dt / 2, lambda t, a, b: r.u, lambda t, a, b: r.load)
+            return q, eta
+
+        _, c, qp = momentum_about(r.q, r.eta, np.zeros(3))
+        O = np.array([c[0], c[1], 0.0])
+        d = 2e-4
+        hp, _, _ = momentum_about(*shifted(d), O)
+        hm, _, _ = momentum_about(*shifted(-d), O)
+        hdot = (hp - hm) / (2 * d)
+        pin.forwardKinematics(model, data, qp)
+        pin.updateFramePlacements(model, data)
+        pts = np.array([data.oMf[w.center_frame].translation - [0, 0, w.spec.radius] for w in mm.wheels])
+        p_ee = data.oMf[mm.ee_frame].translation
+        m_tot = sum(model.inertias[i].mass for i in range(1, model.njoints))
+        W = r.load
+        grav = np.array([0.0, 0.0, -9.81 * m_tot])
+        # ground = ḣ − gravity − load, about O: vertical force and the two horizontal moments give the normals
+        need_f = hdot[:3] - grav - W[:3]
+        need_m = hdot[3:] - np.cross(c - O, grav) - np.cross(p_ee - O, W[:3]) - W[3:]
+        A = np.vstack([np.ones(len(pts)), (pts - O)[:, 1], -(pts - O)[:, 0]])
+        N = np.linalg.lstsq(A, np.array([need_f[2], need_m[0], need_m[1]]), rcond=None)[0]
+        assert np.allclose(rep.normal, N, rtol=1e-6, atol=1e-6 * N.sum()), (rep.normal, N)
