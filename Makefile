@@ -17,7 +17,9 @@ $(STAMP): requirements.txt $(foreach p,$(PKGS),$(p)/setup.py)
 	touch $(STAMP)
 
 demo: $(STAMP)
+	rm -rf out/ex1_circle out/two_mm_beam
 	$(VENV)/bin/mm sim config/scenarios/example1_circle.yaml --duration 60 --record out/ex1_circle --plot out/ex1_circle/plots
+	$(VENV)/bin/mm sim config/scenarios/two_mm_beam.yaml --record out/two_mm_beam --plot out/two_mm_beam/plots
 
 test: $(STAMP)
 	$(PY) -m pytest -q -n 2 tests
