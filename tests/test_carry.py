@@ -200,3 +200,24 @@ def test_margin_normals_equal_the_motion_in_the_turn(tmp_path):
         A = np.vstack([np.ones(len(pts)), (pts - O)[:, 1], -(pts - O)[:, 0]])
         N = np.linalg.lstsq(A, np.array([need_f[2], need_m[0], need_m[1]]), rcond=None)[0]
         assert np.allclose(rep.normal, N, rtol=1e-6, atol=1e-6 * N.sum()), (rep.normal, N)
+
+
+def test_carry_with_ackermann_and_differential_drive_bases(tmp_path):
+    """The controller drives other base types too: an Ackermann (4-wheel, steered front pair) and a
+    differential-drive field carrier carry the beam into the turn; both follow it and the object is tracked."""
+    from mm_sim.scenario import load_scenario
+    from mm_sim.team_runner import run_team
+
+    def mutate(d):
+        d["robots"][0]["robot"] = str(CONFIG / "robots" / "field_carrier_ackermann.yaml")
+        d["robots"][1]["robot"] = str(CONFIG / "robots" / "field_carrier_diff.yaml")
+
+    res = run_team(load_scenario(carry_scenario(tmp_path, mutate)), duration=14.0)
+    err = np.array(res.tracking_error)
+    assert err[:, 0].max() <= 0.02 and np.degrees(err[:, 1].max()) <= 2.0
+    yaws = [np.degrees(r.q[2]) for r in res.team.robots]
+    F, _, _ = res.team.task.formation(14.0)
+    yaw_F = np.degrees(np.arctan2(F.R[1, 0], F.R[0, 0]))
+    assert yaw_F > 30.0 and all(abs(y - yaw_F) < 3.0 for y in yaws), (yaws, yaw_F)
+    for name, (n_min, alpha, zmp) in res.min_margins.items():
+        assert n_min > 0.0 and alpha > 0.0 and zmp > 0.0

@@ -50,6 +50,7 @@ class CarryGains:
     k_along: float = 1.0         # path tracking: along-track error → speed [1/s]
     k_lateral: float = 1.0       # lateral error → curvature [1/m²]
     k_heading: float = 2.0       # heading error → curvature [1/m]
+    k_turn: float = 1.0          # differential drive: heading error → yaw rate, also at rest [1/s]
     kp_posture: float = 4.0      # arm posture in the null space [1/s²]
     kd_posture: float = 4.0
     steer_limit: float = 0.8     # [rad]
@@ -65,8 +66,9 @@ class RobotTaskFrame:
     R_grasp: np.ndarray        # end-effector orientation relative to the object's at the start
     axle_in_F: np.ndarray      # rear-axle midpoint in F [m] (x, y)
     axle_in_v: float           # x of the rear-axle midpoint in {v} [m]
-    wheelbase: float           # [m] from the rear axle to the steered wheel
+    wheelbase: float           # car-like: [m] from the rear axle to the steered wheel(s); 0 for differential drive
     q_arm0: np.ndarray         # posture [rad]
+    wheel_y: tuple = ()        # differential drive: lateral position [m] of the wheel of each mobility speed
     u_max: np.ndarray | None = None   # actuator effort limits [N m] (inf where none is known)
     n_min: np.ndarray | None = None   # wheel normal-force floor N_min [N] (set from the static start)
     n_floor: np.ndarray | None = None  # what the QP keeps: N_min + the cushion [N]
@@ -127,8 +129,14 @@ class CarryController:
         return (o.p + rw, o.R @ r.R_grasp, o.v + wxr, o.w,
                 o.a + cross3(o.al, rw) + cross3(o.w, wxr), o.al)
 
-    def _base_reference(self, r: RobotTaskFrame, t: float, q: np.ndarray) -> tuple[float, float, float]:
-        """(ξ_ref [m/s], ξ̇_ff [m/s²], φ_ref [rad]) for a car-like base following its place in the formation."""
+    def _base_reference(self, r: RobotTaskFrame, t: float, q: np.ndarray):
+        """Base references for following the robot's place in the formation.
+
+        Car-like (one mobility speed, a steering group): (ξ_ref, ξ̇_ff, φ_ref) [m/s, m/s², rad] — the rear-axle
+        speed and the steering angle of the commanded curvature (bicycle model; Ackermann couplings map the
+        group angle to the wheels).  Differential drive (one rolling speed per side): (ξ_ref (2,), ξ̇_ff (2,),
+        None) — wheel speeds v ± ω y_wheel for the commanded axle speed v and yaw rate ω, which can also turn
+        the heading at rest."""
         g = self.gains
         F, sd, k = self.task.formation(t)
         rax = F.R @ np.array([r.axle_in_F[0], r.axle_in_F[1], 0.0])
@@ -148,6 +156,12 @@ class CarryController:
         yaw_d = math.atan2(F.R[1, 0], F.R[0, 0])
         e_th = math.atan2(math.sin(yaw_d - th), math.cos(yaw_d - th))
         xi_ref = xi_ff * math.cos(e_th) + g.k_along * e_along
+        if not r.wheelbase:  # differential drive
+            w_ff, alpha_ff = float(F.w[2]), float(F.al[2])
+            w_ref = w_ff + abs(xi_ff) * g.k_lateral * e_lat + g.k_heading * abs(xi_ff) * math.sin(e_th) \
+                + g.k_turn * math.sin(e_th)
+            ys = np.array(r.wheel_y)
+            return xi_ref - w_ref * ys, xi_dot_ff - alpha_ff * ys, None
         kappa = kappa_ff + g.k_lateral * e_lat + g.k_heading * math.sin(e_th)
         moving = abs(xi_ff) > 1e-3
         phi = math.atan(r.wheelbase * kappa) if moving else math.atan(r.wheelbase * kappa_ff)
@@ -243,7 +257,8 @@ class CarryController:
         n = mm.n_eta
         xi_ref, xi_dot_ff, phi_ref = self._base_reference(r, t, q)
         ed0 = np.zeros(n)
-        ed0[0] = xi_dot_ff + g.k_speed * (xi_ref - eta[0])
+        nm = mm.n_mobility
+        ed0[:nm] = np.asarray(xi_dot_ff) + g.k_speed * (np.asarray(xi_ref) - eta[:nm])
         for j in range(mm.n_groups):
             ie, iq = mm.n_mobility + j, 3 + j
             ed0[ie] = g.kp_steer * (phi_ref - q[iq]) - g.kd_steer * eta[ie]

@@ -389,10 +389,14 @@ def load_scenario(path: Path | str) -> Scenario:
             raise rr.error("grasp", "a grasp needs an object section in the scenario")
         if grasp is not None and control.kind not in ("hold", "team"):
             raise rr.error("control.type", "robots holding the object use control type 'hold'")
-        if task.kind == "carry" and (spec.arm is None or not spec.platform.steering_groups
-                                     or len(spec.platform.mobility) != 1):
-            raise rr.error("robot", "the carry controller drives car-like bases (one mobility speed and a "
-                                    "steering group) with an arm")
+        if task.kind == "carry":
+            car = len(spec.platform.steering_groups) == 1 and len(spec.platform.mobility) == 1
+            diff = (not spec.platform.steering_groups and len(spec.platform.mobility) == 2
+                    and all(len(m) == 1 for m in spec.platform.mobility))
+            if spec.arm is None or not (car or diff):
+                raise rr.error("robot", "the carry controller drives car-like bases (one mobility speed, one "
+                                        "steering group) or differential drives (one rolling speed per side), "
+                                        "each with an arm")
         rr.finish()
         robots.append(RobotEntry(rname, spec, initial, control, grasp, i))
     names = [e.name for e in robots]

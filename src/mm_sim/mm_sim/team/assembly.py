@@ -135,11 +135,12 @@ def _carry_team(scenario: Scenario, scheme: str, obj, ga, s0, G0, setups, subste
     for e, mm, q, eta, _, _ in setups:
         fixed = [w for w in e.spec.wheels if w.kind == "fixed"]
         steered = [w for w in e.spec.wheels if w.kind == "steered"]
-        ax = float(np.mean([w.position[0] for w in fixed]))
+        ax = float(np.mean([w.position[0] for w in fixed]))  # rear axle (car-like) / drive axle (differential)
         c, sn = math.cos(q[2]), math.sin(q[2])
         axles.append(np.array([q[0] + c * ax, q[1] + sn * ax]))
         ee = ee_motion(mm, q, eta)
-        frames.append((e, mm, q, ax, float(np.mean([w.position[0] for w in steered])) - ax, ee))
+        wheelbase = float(np.mean([w.position[0] for w in steered])) - ax if steered else 0.0
+        frames.append((e, mm, q, ax, wheelbase, ee))
     yaw0 = float(setups[0][2][2])
     F0 = (*np.mean(axles, axis=0), yaw0)
     RF0T = rpy_matrix((0.0, 0.0, yaw0)).T
@@ -147,9 +148,11 @@ def _carry_team(scenario: Scenario, scheme: str, obj, ga, s0, G0, setups, subste
     for (e, mm, q, ax, wheelbase, ee), axle in zip(frames, axles):
         u_max = np.full(len(actuator_names(mm)), np.inf)
         u_max[len(u_max) - mm.n_arm:] = mm.torque_limits_arm
+        wheels = {w.name: w for w in e.spec.wheels}
+        wheel_y = () if wheelbase else tuple(float(wheels[next(iter(m))].position[1]) for m in e.spec.platform.mobility)
         robots_cfg.append(RobotTaskFrame(mm, R_o0.T @ (ee.p - p_o0), R_o0.T @ ee.R,
                                          (RF0T @ np.array([*(axle - F0[:2]), 0.0]))[:2], ax, wheelbase,
-                                         q[mm.seed_arm0:].copy(), u_max))
+                                         q[mm.seed_arm0:].copy(), wheel_y, u_max))
         p_ref.append(ee.p)
         R_ref.append(ee.R)
     cond = condensed_at_grasps(obj)
