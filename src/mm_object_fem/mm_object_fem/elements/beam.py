@@ -241,10 +241,12 @@ def _skew(v: np.ndarray) -> np.ndarray:
 
 def _log_so3(R: np.ndarray) -> np.ndarray:
     """Rotation vector θ (…, 3) with exp(skew θ) = R, |θ| ≤ π; accurate near 0 and near π."""
-    v = 0.5 * np.stack([R[..., 2, 1] - R[..., 1, 2], R[..., 0, 2] - R[..., 2, 0],
-                        R[..., 1, 0] - R[..., 0, 1]], axis=-1)
-    c = np.clip(0.5 * (np.trace(R, axis1=-2, axis2=-1) - 1.0), -1.0, 1.0)
-    s = np.linalg.norm(v, axis=-1)
+    v = np.empty(R.shape[:-1])
+    v[..., 0] = 0.5 * (R[..., 2, 1] - R[..., 1, 2])
+    v[..., 1] = 0.5 * (R[..., 0, 2] - R[..., 2, 0])
+    v[..., 2] = 0.5 * (R[..., 1, 0] - R[..., 0, 1])
+    c = np.clip(0.5 * (R[..., 0, 0] + R[..., 1, 1] + R[..., 2, 2] - 1.0), -1.0, 1.0)
+    s = np.sqrt(np.einsum("...i,...i->...", v, v))
     t = np.arctan2(s, c)
     small = t < 1e-4
     ts = np.where(small, 1.0, t)
@@ -296,9 +298,11 @@ def _dh_dtheta(theta: np.ndarray, m: np.ndarray, c: np.ndarray, dc_over_t: np.nd
 
 def _cross(a, b):
     """Row-wise cross product of (E, 3) arrays."""
-    return np.stack([a[:, 1] * b[:, 2] - a[:, 2] * b[:, 1],
-                     a[:, 2] * b[:, 0] - a[:, 0] * b[:, 2],
-                     a[:, 0] * b[:, 1] - a[:, 1] * b[:, 0]], axis=1)
+    out = np.empty(np.broadcast_shapes(a.shape, b.shape))
+    out[:, 0] = a[:, 1] * b[:, 2] - a[:, 2] * b[:, 1]
+    out[:, 1] = a[:, 2] * b[:, 0] - a[:, 0] * b[:, 2]
+    out[:, 2] = a[:, 0] * b[:, 1] - a[:, 1] * b[:, 0]
+    return out
 
 
 def _cross_cols(a, A):
