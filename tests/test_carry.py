@@ -215,9 +215,12 @@ def test_carry_with_ackermann_and_differential_drive_bases(tmp_path):
     res = run_team(load_scenario(carry_scenario(tmp_path, mutate)), duration=14.0)
     err = np.array(res.tracking_error)
     assert err[:, 0].max() <= 0.02 and np.degrees(err[:, 1].max()) <= 2.0
-    yaws = [np.degrees(r.q[2]) for r in res.team.robots]
-    F, _, _ = res.team.task.formation(14.0)
-    yaw_F = np.degrees(np.arctan2(F.R[1, 0], F.R[0, 0]))
-    assert yaw_F > 30.0 and all(abs(y - yaw_F) < 3.0 for y in yaws), (yaws, yaw_F)
+    F, _, _ = res.team.task.formation(res.team.t)
+    assert np.degrees(np.arctan2(F.R[1, 0], F.R[0, 0])) > 30.0  # in the turn
+    for r, rc in zip(res.team.robots, res.team.controller.robots):
+        # each base heads along its own rear-axle point's path in the formation
+        rax = F.R @ np.array([*rc.axle_in_F, 0.0])
+        v_ax = F.v + np.cross(F.w, rax)
+        assert abs(np.degrees(r.q[2] - np.arctan2(v_ax[1], v_ax[0]))) < 3.0
     for name, (n_min, alpha, zmp) in res.min_margins.items():
         assert n_min > 0.0 and alpha > 0.0 and zmp > 0.0

@@ -142,10 +142,18 @@ class CarryController:
         rax = F.R @ np.array([r.axle_in_F[0], r.axle_in_F[1], 0.0])
         v_ax = F.v + cross3(F.w, rax)
         a_ax = F.a + cross3(F.al, rax) + cross3(F.w, cross3(F.w, rax))
-        heading = F.R[:, 0]
+        # the robot follows its own rear-axle point's path, heading along that point's velocity (which turns
+        # away from F's heading by atan(ω x_off / v) for a robot ahead of or behind F's lateral line; the arm
+        # takes up the difference); at rest it keeps F's heading
+        speed = math.hypot(v_ax[0], v_ax[1])
+        if speed > 1e-3:
+            heading = np.array([v_ax[0] / speed, v_ax[1] / speed, 0.0])
+            yaw_rate = (v_ax[0] * a_ax[1] - v_ax[1] * a_ax[0]) / (speed * speed)
+        else:
+            heading, yaw_rate = F.R[:, 0], float(F.w[2])
         xi_ff = float(v_ax @ heading)
         xi_dot_ff = float(a_ax @ heading)
-        kappa_ff = F.w[2] / xi_ff if abs(xi_ff) > 1e-6 else 0.0
+        kappa_ff = yaw_rate / xi_ff if abs(xi_ff) > 1e-6 else 0.0
         # tracking errors of the rear-axle midpoint in the robot's frame
         x, y, th = q[0], q[1], q[2]
         c, s = math.cos(th), math.sin(th)
@@ -153,11 +161,11 @@ class CarryController:
         p_d = (F.p + rax)[:2]
         e = p_d - p_ax
         e_along, e_lat = c * e[0] + s * e[1], -s * e[0] + c * e[1]
-        yaw_d = math.atan2(F.R[1, 0], F.R[0, 0])
+        yaw_d = math.atan2(heading[1], heading[0])
         e_th = math.atan2(math.sin(yaw_d - th), math.cos(yaw_d - th))
         xi_ref = xi_ff * math.cos(e_th) + g.k_along * e_along
         if not r.wheelbase:  # differential drive
-            w_ff, alpha_ff = float(F.w[2]), float(F.al[2])
+            w_ff, alpha_ff = yaw_rate, float(F.al[2])
             w_ref = w_ff + abs(xi_ff) * g.k_lateral * e_lat + g.k_heading * abs(xi_ff) * math.sin(e_th) \
                 + g.k_turn * math.sin(e_th)
             ys = np.array(r.wheel_y)
