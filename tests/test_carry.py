@@ -224,3 +224,22 @@ def test_carry_with_ackermann_and_differential_drive_bases(tmp_path):
         assert abs(np.degrees(r.q[2] - np.arctan2(v_ax[1], v_ax[0]))) < 3.0
     for name, (n_min, alpha, zmp) in res.min_margins.items():
         assert n_min > 0.0 and alpha > 0.0 and zmp > 0.0
+
+
+def test_four_mm_bale_completes_with_every_margin_positive(tmp_path):
+    """Four mixed robots (field carriers, Ackermann, differential drive) carry the 92 kg tetrahedral bale
+    through a 90° turn and set it down: every margin stays positive, no ERROR, utilization ≤ 1."""
+    from mm_sim.scenario import load_scenario
+    from mm_sim.team_runner import run_team
+
+    res = run_team(load_scenario(scenario_copy(CONFIG / "scenarios" / "four_mm_bale.yaml", tmp_path)))
+    task = res.team.task
+    assert res.t[-1] >= task.end_time - 1e-9
+    for name, (n_min, alpha, zmp) in res.min_margins.items():
+        assert n_min > 0.0 and alpha > 0.0 and zmp > 0.0, (name, n_min, alpha, zmp)
+    assert not any("ERROR" in e for e in res.events), res.events
+    assert max(res.utilization) <= 1.0
+    p_end, _ = res.object_pose[-1]
+    assert np.linalg.norm(p_end - task.object_motion(task.end_time).p) <= 0.005
+    assert {r.mm.spec.source.split("/")[-1] for r in res.team.robots} == {
+        "field_carrier.yaml", "field_carrier_ackermann.yaml", "field_carrier_diff.yaml"}

@@ -16,8 +16,8 @@ class UnreachableGrasp(ValueError):
     """The end effector cannot reach the requested frame; the message says how far it stays."""
 
 
-def solve_arm_ik(mm, q_seed: np.ndarray, target: pin.SE3, *, tol: float = 1e-10, max_iter: int = 200,
-                 damping: float = 1e-6) -> np.ndarray:
+def solve_arm_ik(mm, q_seed: np.ndarray, target: pin.SE3, *, tol: float = 1e-10, max_iter: int = 400,
+                 damping: float = 1e-6, max_step: float = 0.2) -> np.ndarray:
     """q_seed with the arm joints moved so that the end-effector frame equals ``target`` (world).
 
     Parameters
@@ -25,6 +25,7 @@ def solve_arm_ik(mm, q_seed: np.ndarray, target: pin.SE3, *, tol: float = 1e-10,
     q_seed : (n_seed,) start configuration (the platform pose and wheel angles are kept).
     target : world ← end-effector placement to reach.
     tol : convergence on ‖log6‖ (translation [m] and rotation [rad] stacked).
+    max_step : largest joint change per iteration [rad].
 
     Raises
     ------
@@ -50,6 +51,9 @@ def solve_arm_ik(mm, q_seed: np.ndarray, target: pin.SE3, *, tol: float = 1e-10,
             return q
         J = pin.computeFrameJacobian(model, data, qp, mm.ee_frame, pin.ReferenceFrame.LOCAL)[:, mm.arm_v0:]
         dq = J.T @ np.linalg.solve(J @ J.T + damping * np.eye(6), err)
+        big = np.abs(dq).max()
+        if big > max_step:  # a bounded step keeps far seeds from jumping between solution branches
+            dq *= max_step / big
         q[a0:a0 + n] = np.clip(q[a0:a0 + n] + dq, lower, upper)
     raise UnreachableGrasp(f"end effector {model.frames[mm.ee_frame].name!r} stays "
                            f"{np.linalg.norm(err[:3]):.3g} m and {np.linalg.norm(err[3:]):.3g} rad from the grasp frame")
