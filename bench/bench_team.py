@@ -2,8 +2,8 @@
 
 - two_mm_beam_hold (hold) and a scripted lift (0.1 m over 2 s), co-simulation and monolithic reference, at the
   shipped rates (issue 4 goal: ≥ 5× for the co-simulation);
-- two_mm_beam (the carry with the centralized controller and its QP, stability margins at every control
-  step, no recording) over its whole task (issue 5 goal: ≥ 5×).
+- two_mm_beam and four_mm_bale (the carries with the centralized controller and its QP, stability margins at
+  every control step, no recording) over their whole tasks (issue 5 goals: ≥ 5× and ≥ 2×).
 """
 
 from __future__ import annotations
@@ -53,11 +53,12 @@ def main() -> int:
     from mm_sim.scenario import load_scenario
     from mm_sim.team_runner import run_team
 
-    carry = load_scenario(ROOT / "config" / "scenarios" / "two_mm_beam.yaml")
-    res = run_team(carry)
-    n = int(round(res.duration / carry.macro_step))
-    print(f"{'carry':<6} {'cosim':<11} {res.wall_time:>9.2f} {res.duration / res.wall_time:>16.2f}x "
-          f"{1e3 * res.wall_time / n:>18.3f}   (two_mm_beam, {res.duration:g} s, controller + margins)")
+    for name in ("two_mm_beam", "four_mm_bale"):
+        carry = load_scenario(ROOT / "config" / "scenarios" / f"{name}.yaml")
+        res = run_team(carry)
+        n = int(round(res.duration / carry.macro_step))
+        print(f"{'carry':<6} {'cosim':<11} {res.wall_time:>9.2f} {res.duration / res.wall_time:>16.2f}x "
+              f"{1e3 * res.wall_time / n:>18.3f}   ({name}, {res.duration:g} s, controller + QP + margins)")
     return 0
 
 
