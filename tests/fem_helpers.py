@@ -2,8 +2,6 @@
 
 from __future__ import annotations
 
-import numpy as np
-
 
 def free_flight(ga, s, steps, energy):
     """Run ``steps`` steps; returns the final state, the worst |E − E0| and the momenta before and after."""

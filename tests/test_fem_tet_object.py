@@ -14,7 +14,7 @@ import yaml
 
 from conftest import CONFIG
 from fem_helpers import free_flight
-from mm_object_fem.config import GraspRegion, MeshSpec, load_object_spec
+from mm_object_fem.config import MeshSpec, load_object_spec
 from mm_object_fem.dynamics import GeneralizedAlpha, GraspMotion
 from mm_object_fem.limits import utilization
 from mm_object_fem.meshes import box_tets

@@ -31,11 +31,14 @@ from dataclasses import dataclass
 import numpy as np
 import pinocchio as pin
 
-from mm_dynamics.dynamics import actuator_names, ee_motion, operational_space, reduced_input
+from mm_dynamics.dynamics import (actuator_names, ee_jacobian, ee_motion, operational_space, reduced_input,
+                                  wheel_ground_reactions)
 
 from .augmented import augmented_object_model, object_rotation
+from .force_distribution import RobotLimits, distribute, object_wrench_map
 from .geometry import cross3
-from .trajectory import CarryTask
+from .stability import normal_force_sensitivity
+from .trajectory import CarryTask, quintic
 
 
 @dataclass(frozen=True)
@@ -86,10 +89,6 @@ class DistributionSettings:
     enabled: dict | None = None
     cushion: float = 0.05            # the QP keeps N ≥ N_min + 5 % of static and |F_t| ≤ 0.95 η N: room for the
                                      # one control step its linearization lags the motion
-
-
-def _log3(R: np.ndarray) -> np.ndarray:
-    return pin.log3(R)
 
 
 class CarryController:
@@ -187,7 +186,7 @@ class CarryController:
             osp = operational_space(r.mm, q, eta)
             ee = ee_motion(r.mm, q, eta)
             pd, Rd, vd, wd, ad, ald = self.desired_grasp(r, t)
-            e_p, e_r = pd - ee.p, _log3(Rd @ ee.R.T)
+            e_p, e_r = pd - ee.p, pin.log3(Rd @ ee.R.T)
             a_star[6 * k:6 * k + 3] = ad + g.kd * (vd - ee.v) + g.kp * e_p
             a_star[6 * k + 3:6 * k + 6] = ald + g.kd * (wd - ee.w) + g.kp * e_r
             p_now[k], R_now[k] = ee.p, ee.R
@@ -209,17 +208,11 @@ class CarryController:
         return [Bp @ (JT @ (own[6 * k:6 * k + 6] + G[6 * k:6 * k + 6])) + null for k, (Bp, JT, null) in enumerate(maps)]
 
     def _distribute(self, p_now, G_nom, own, maps, states, t: float) -> np.ndarray:
-        from .force_distribution import RobotLimits, distribute, object_wrench_map
-        from .stability import normal_force_sensitivity
-        from mm_dynamics.dynamics import ee_jacobian, wheel_ground_reactions
-
         cfg = self.distribution
         m = len(self.robots)
         A = object_wrench_map(p_now, p_now.mean(axis=0))
         if cfg.internal_force:
             # the setpoint ramps in over the initial hold (a step of internal force would jolt the bases)
-            from .trajectory import quintic
-
             f_int = cfg.internal_force * quintic(t / max(self.task.hold, 1e-9))[0]
             d = p_now - p_now.mean(axis=0)
             raw = np.concatenate([np.concatenate([f_int * dk / np.linalg.norm(dk), np.zeros(3)]) for dk in d])
