@@ -339,7 +339,10 @@ def wheel_ground_reactions(mm, q_seed: np.ndarray, eta: np.ndarray, eta_dot: np.
     lam = P @ resid[rows]
     nw = len(mm.wheels)
     pin.forwardKinematics(model, data, qp)
-    pin.updateFramePlacements(model, data)
+    for wi in mm.wheels:
+        pin.updateFramePlacement(model, data, wi.center_frame)
+    if mm.n_arm:
+        pin.updateFramePlacement(model, data, mm.ee_frame)
     ez = np.array([0.0, 0.0, 1.0])
     pts = np.zeros((nw, 3))
     heads = np.zeros((nw, 3))
