@@ -22,16 +22,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-
-
-def _log_so3(R: np.ndarray) -> np.ndarray:
-    """Rotation vector θ with exp([θ]×) = R (|θ| < π)."""
-    c = np.clip(0.5 * (np.trace(R) - 1.0), -1.0, 1.0)
-    ang = np.arccos(c)
-    w = np.array([R[2, 1] - R[1, 2], R[0, 2] - R[2, 0], R[1, 0] - R[0, 1]])
-    if ang < 1e-8:
-        return 0.5 * w
-    return ang / (2.0 * np.sin(ang)) * w
+import pinocchio as pin
 
 
 def object_rotation(R_grasps: np.ndarray, R_grasps_ref: np.ndarray) -> np.ndarray:
@@ -80,7 +71,7 @@ def augmented_object_model(M0: np.ndarray, C0: np.ndarray, K0: np.ndarray,
     dP = np.zeros(6 * m)
     for k in range(m):
         dP[6 * k:6 * k + 3] = Ro.T @ (p[k] - t_o) - p_ref[k]
-        dP[6 * k + 3:6 * k + 6] = _log_so3(Ro.T @ R[k] @ R_ref[k].T)
+        dP[6 * k + 3:6 * k + 6] = pin.log3(Ro.T @ R[k] @ R_ref[k].T)
     Lam = Rbar @ M0 @ Rbar.T
     mu = Rbar @ (C0 @ (Rbar.T @ Pdot))
     nu = Rbar @ (K0 @ dP)

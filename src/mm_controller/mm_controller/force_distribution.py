@@ -26,7 +26,7 @@ from dataclasses import dataclass, field
 import numpy as np
 import proxsuite
 
-from .geometry import skew
+from mm_dynamics.geometry import skew
 
 
 def object_wrench_map(grasp_points: np.ndarray, center: np.ndarray) -> np.ndarray:

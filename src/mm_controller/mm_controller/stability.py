@@ -24,9 +24,9 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from mm_dynamics.geometry import cross3
 from mm_dynamics.dynamics import wheel_ground_reactions
 
-from .geometry import cross3
 
 OK, WARN, ERROR = 0, 1, 2
 

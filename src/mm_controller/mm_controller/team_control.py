@@ -31,12 +31,12 @@ from dataclasses import dataclass
 import numpy as np
 import pinocchio as pin
 
-from mm_dynamics.dynamics import (actuator_names, ee_jacobian, ee_motion, operational_space, reduced_input,
+from mm_dynamics.geometry import cross3
+from mm_dynamics.dynamics import (actuator_maps, ee_jacobian, ee_motion, operational_space, reduced_input_matrix,
                                   wheel_ground_reactions)
 
 from .augmented import augmented_object_model, object_rotation
 from .force_distribution import RobotLimits, distribute, object_wrench_map
-from .geometry import cross3
 from .stability import normal_force_sensitivity
 from .trajectory import CarryTask, quintic
 
@@ -238,7 +238,7 @@ class CarryController:
             # tangential forces: λ = P resid[rows], resid = rnea − joint(u) − J_eeᵀ W with W = −G, u = u⁰ + U ΔG
             J_ee = ee_jacobian(r.mm, r.mm.pin_configuration(q))
             rows = gr.multiplier_rows
-            T = gr.multiplier_map @ (J_ee.T[rows] - (r.mm._actuator_maps.joint @ U)[rows])
+            T = gr.multiplier_map @ (J_ee.T[rows] - (actuator_maps(r.mm).joint @ U)[rows])
             tang = np.empty(2 * len(gr.normal))
             tang[0::2], tang[1::2] = gr.longitudinal, gr.lateral
             limits.append(RobotLimits(gr.normal, D, r.n_floor, tang, T,
@@ -266,7 +266,5 @@ class CarryController:
         ed0[mm.eta_arm0:] = g.kp_posture * (r.q_arm0 - q[mm.seed_arm0:]) - g.kd_posture * eta[mm.eta_arm0:]
         Gam0 = rd.Q @ ed0 + rd.f + rd.g
         N_T = np.eye(n) - osp.J.T @ osp.Jbar.T
-        n_u = len(actuator_names(mm))
-        B = np.column_stack([reduced_input(mm, rd.S, e) for e in np.eye(n_u)])
-        Bp = np.linalg.pinv(B)  # least norm: redundant drive wheels share the torque
+        Bp = np.linalg.pinv(reduced_input_matrix(mm, rd.S))  # least norm: redundant drive wheels share the torque
         return Bp, osp.J.T, Bp @ (N_T @ Gam0)

@@ -16,9 +16,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from mm_dynamics.geometry import cross3
 from mm_dynamics.dynamics import FrameMotion
 
-from .geometry import cross3
 
 
 def quintic(u: float) -> tuple[float, float, float]:

@@ -21,6 +21,7 @@ import numpy as np
 import pinocchio as pin
 from scipy.linalg.lapack import dposv
 
+from .geometry import cross_rows
 from .nonholonomic import braked_platform, braked_state, constrained_state, rolling_constraint_matrix
 
 LWA = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
@@ -90,6 +91,12 @@ def reduced_input(mm, S: np.ndarray, u: np.ndarray) -> np.ndarray:
     """Generalized active force of the actuators in η-space: Sᵀτ + E τ_φ (B(τ), eq. 20)."""
     maps = actuator_maps(mm)
     return S.T @ (maps.joint @ u) + maps.group @ u
+
+
+def reduced_input_matrix(mm, S: np.ndarray) -> np.ndarray:
+    """B (n_eta, n_u) with B u = :func:`reduced_input` (mm, S, u)."""
+    maps = actuator_maps(mm)
+    return S.T @ maps.joint + maps.group
 
 
 def ee_jacobian(mm, q_pin: np.ndarray) -> np.ndarray:
@@ -240,12 +247,6 @@ def operational_space(mm, q_seed: np.ndarray, eta: np.ndarray, free: slice | Non
     return OperationalSpace(J, jdot_eta, Lam, Jbar, mu, nu, rd, free)
 
 
-def _cross_rows(a: np.ndarray, b: np.ndarray) -> np.ndarray:
-    """Row-wise a × b of (n, 3) arrays without np.cross's per-call overhead."""
-    return np.stack([a[:, 1] * b[:, 2] - a[:, 2] * b[:, 1], a[:, 2] * b[:, 0] - a[:, 0] * b[:, 2],
-                     a[:, 0] * b[:, 1] - a[:, 1] * b[:, 0]], axis=1)
-
-
 def _world_force_at(oMi: pin.SE3, f_local: pin.Force, point: np.ndarray) -> np.ndarray:
     """A spatial force given in joint frame i → [force; moment about ``point``], world axes."""
     fw = oMi.act(f_local)  # world axes, moment about the world origin
@@ -362,7 +363,7 @@ def wheel_ground_reactions(mm, q_seed: np.ndarray, eta: np.ndarray, eta_dot: np.
         p_ee = data.oMf[mm.ee_frame].translation
     known = np.zeros(6)
     known[:3] = mass * model.gravity.linear + tang.sum(axis=0) + W[:3]
-    known[3:] = _cross_rows(pts - c, tang).sum(axis=0) + _cross_rows((p_ee - c)[None], W[None, :3])[0] + W[3:]
+    known[3:] = cross_rows(pts - c, tang).sum(axis=0) + cross_rows((p_ee - c)[None], W[None, :3])[0] + W[3:]
     need = dhg - known
     rel = pts - c
     Amat = np.vstack([np.ones(nw), rel[:, 1], -rel[:, 0]])  # Fz, Mx, My of normal forces

@@ -39,29 +39,13 @@ from typing import Callable
 import numpy as np
 import pinocchio as pin
 import scipy.sparse as sp
+from scipy.linalg import block_diag
 import scipy.sparse.linalg as spla
 
-from .grasp import grasp_dofs, skew
+from mm_dynamics.geometry import cross_rows, skew
+
+from .grasp import grasp_dofs
 from .model import GRAVITY, FEObject
-
-
-def _block_diag(blocks: list[np.ndarray]) -> np.ndarray:
-    n = sum(b.shape[0] for b in blocks)
-    out = np.zeros((n, n))
-    i = 0
-    for b in blocks:
-        out[i:i + b.shape[0], i:i + b.shape[0]] = b
-        i += b.shape[0]
-    return out
-
-
-def _cross_rows(a: np.ndarray, b: np.ndarray) -> np.ndarray:
-    """Row-wise a × b of (N,3) arrays (np.cross costs ~50 µs of overhead per call on small arrays)."""
-    out = np.empty_like(a)
-    out[:, 0] = a[:, 1] * b[:, 2] - a[:, 2] * b[:, 1]
-    out[:, 1] = a[:, 2] * b[:, 0] - a[:, 0] * b[:, 2]
-    out[:, 2] = a[:, 0] * b[:, 1] - a[:, 1] * b[:, 0]
-    return out
 
 
 def _rotvec(R: np.ndarray) -> np.ndarray:
@@ -216,7 +200,7 @@ class GeneralizedAlpha:
             return self.M @ s.a.ravel()
         out = self.M_lin @ self._pack(s.a, s.al)
         Jw = np.einsum("nij,njk,nlk->nil", s.R, self.J_body, s.R)
-        mom = np.einsum("nij,nj->ni", Jw, s.al) + _cross_rows(s.w, np.einsum("nij,nj->ni", Jw, s.w))
+        mom = np.einsum("nij,nj->ni", Jw, s.al) + cross_rows(s.w, np.einsum("nij,nj->ni", Jw, s.w))
         out[self.rdofs] = mom.ravel()
         return out
 
@@ -395,7 +379,7 @@ class GeneralizedAlpha:
             else:
                 S_obj, X = self.grasp_schur(new)
                 TtAGf = self._schur[3]
-                S = S_obj + _block_diag(Lam)
+                S = S_obj + block_diag(*Lam)
                 y = self._lu.solve(rf)
                 d_g = np.linalg.solve(S, rg.ravel() - TtAGf @ y)
                 a_vec[self.free] -= y - X @ d_g
@@ -419,7 +403,7 @@ class GeneralizedAlpha:
         f_nodes = r[self._grasp_dof_sets[k]].reshape(-1, self.d)
         pts = s.x[self.obj.grasp_nodes[self.grasped[k]]]
         force = f_nodes[:, :3].sum(axis=0)
-        moment = _cross_rows(pts - p, f_nodes[:, :3]).sum(axis=0)
+        moment = cross_rows(pts - p, f_nodes[:, :3]).sum(axis=0)
         if self.d == 6:
             moment += f_nodes[:, 3:].sum(axis=0)
         return np.concatenate([force, moment])

@@ -21,13 +21,9 @@ import scipy.sparse as sp
 import scipy.sparse.linalg as spla
 
 from mm_dynamics.errors import ConfigError
+from mm_dynamics.geometry import skew
 
 from .model import FEObject
-
-
-def skew(r: np.ndarray) -> np.ndarray:
-    """[r]× with [r]× w = r × w."""
-    return np.array([[0.0, -r[2], r[1]], [r[2], 0.0, -r[0]], [-r[1], r[0], 0.0]])
 
 
 def grasp_dofs(obj: FEObject, name: str) -> np.ndarray:

@@ -116,7 +116,7 @@ def _desired_pose(res: "TeamResult", t: float) -> tuple[np.ndarray, np.ndarray]:
     carry from the controller's task."""
     p0, R0 = res.object_pose[0]
     task = res.scenario.task
-    carry = getattr(res.team, "task", None)
+    carry = res.team.task
     if carry is not None:  # the carry task's object frame (rotation relative to the reference pose)
         m = carry.object_motion(t)
         return m.p, m.R @ carry.R_o0.T
@@ -236,7 +236,7 @@ def team_summary_lines(res: TeamResult) -> list[str]:
     lines.append(f"  object tracking error max {1e3 * err[:, 0].max():.2f} mm, {np.degrees(err[:, 1].max()):.3f} deg")
     lines.append(f"  energy balance |E - E0 - W_act| max {np.abs(res.energy_balance).max():.2e} J")
     ctrl = team.controller
-    if ctrl is not None and getattr(ctrl, "bound", None) is not None:
+    if ctrl is not None:
         bound = ", ".join(f"{g} (from t={t:.2f} s)" for g, t in ctrl.bound.items()) or "none"
         lines.append(f"  distribution QP constraints that bound: {bound}")
     for ev in res.events:

@@ -61,6 +61,8 @@ from dataclasses import dataclass
 import numpy as np
 import scipy.sparse as sp
 
+from mm_dynamics.geometry import cross_rows
+
 from .base import InternalForces
 
 __all__ = ["RectangularSection", "CircularSection", "TubeSection", "CorotationalBeams"]
@@ -296,15 +298,6 @@ def _dh_dtheta(theta: np.ndarray, m: np.ndarray, c: np.ndarray, dc_over_t: np.nd
     return H
 
 
-def _cross(a, b):
-    """Row-wise cross product of (E, 3) arrays."""
-    out = np.empty(np.broadcast_shapes(a.shape, b.shape))
-    out[:, 0] = a[:, 1] * b[:, 2] - a[:, 2] * b[:, 1]
-    out[:, 1] = a[:, 2] * b[:, 0] - a[:, 0] * b[:, 2]
-    out[:, 2] = a[:, 0] * b[:, 1] - a[:, 1] * b[:, 0]
-    return out
-
-
 def _cross_cols(a, A):
     """a × (each column of A): skew(a) @ A for a (E, 3), A (E, 3, k)."""
     a0, a1, a2 = a[:, 0, None], a[:, 1, None], a[:, 2, None]
@@ -396,16 +389,16 @@ class CorotationalBeams:
 
         e1 = d / L0[:, None]
         ref = np.broadcast_to(up, e1.shape).copy()
-        y = _cross(ref, e1)
+        y = cross_rows(ref, e1)
         ny = np.linalg.norm(y, axis=1)
         par = ny < 1e-6
         if np.any(par):  # segment parallel to `up`: world axis least aligned with the segment
             k = np.argmin(np.abs(e1[par]), axis=1)
             ref[par] = np.eye(3)[k]
-            y[par] = _cross(ref[par], e1[par])
+            y[par] = cross_rows(ref[par], e1[par])
             ny[par] = np.linalg.norm(y[par], axis=1)
         e2 = y / ny[:, None]
-        e3 = _cross(e1, e2)
+        e3 = cross_rows(e1, e2)
         self.frames0 = np.stack([e1, e2, e3], axis=2)  # (E,3,3) columns = local axes, world ← local
 
         self.nodes0 = X
@@ -593,9 +586,9 @@ class CorotationalBeams:
         qa = np.einsum("eij,ej->ei", Ra, self._y0)
         qb = np.einsum("eij,ej->ei", Rb, self._y0)
         q = 0.5 * (qa + qb)
-        r3 = _cross(r1, q)
+        r3 = cross_rows(r1, q)
         r3 /= np.linalg.norm(r3, axis=1)[:, None]
-        r2 = _cross(r3, r1)
+        r2 = cross_rows(r3, r1)
         Rr = np.stack([r1, r2, r3], axis=2)
         RrT = np.swapaxes(Rr, 1, 2)
         Ta = Ra @ self.frames0   # nodal section triads, world ← section
@@ -614,8 +607,8 @@ class CorotationalBeams:
         Om[:, 2, 0:3] = -r2 * il[:, None]
         Om[:, 2, 6:9] = r2 * il[:, None]
         Om[:, 0, :] = (q1 / q2)[:, None] * Om[:, 1, :]
-        Om[:, 0, 3:6] += _cross(qa, r3) / (2.0 * q2[:, None])
-        Om[:, 0, 9:12] += _cross(qb, r3) / (2.0 * q2[:, None])
+        Om[:, 0, 3:6] += cross_rows(qa, r3) / (2.0 * q2[:, None])
+        Om[:, 0, 9:12] += cross_rows(qb, r3) / (2.0 * q2[:, None])
 
         B = np.zeros((Ee, 7, 12))
         B[:, 0, 0:3] = -r1
@@ -765,7 +758,7 @@ class CorotationalBeams:
         Mw = np.einsum("eij,ej->ei", Rr, M)
         M1 = M[:, 0]
         il = (1.0 / l)[:, None, None]
-        g = _cross(r1, Mw) + ((M1 * q1 / q2)[:, None]) * r3
+        g = cross_rows(r1, Mw) + ((M1 * q1 / q2)[:, None]) * r3
         r3Aw = _cross_cols(r3, Aw)
         dfu2 = (N[:, None, None] * A_r1
                 - (_cross_cols(Mw, A_r1) + _cross_cols(r1, _cross_cols(Mw, Aw))) * il
@@ -778,7 +771,7 @@ class CorotationalBeams:
         Km[:, 6:9, :] = dfu2
         half = (M1 / (2.0 * q2))[:, None, None]
         for r, qi, mi, cols in ((3, qa, ma, slice(3, 6)), (9, qb, mb, slice(9, 12))):
-            qxr3 = _cross(qi, r3)
+            qxr3 = cross_rows(qi, r3)
             blk = (-_cross_cols(np.einsum("eij,ej->ei", Rr, mi), Aw)
                    + (M1 / (2.0 * q2 ** 2))[:, None, None] * qxr3[:, :, None] * A_q2[:, None, :]
                    + half * _cross_cols(qi, r3Aw))
