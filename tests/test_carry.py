@@ -76,6 +76,38 @@ def test_grasp_force_constraint_matters(tmp_path, constraint_on):
         assert u > 1.0
 
 
+MIXED = CONFIG / "scenarios" / "two_mm_beam_mixed.yaml"
+
+
+@pytest.mark.parametrize("constraint_on", [True, False])
+def test_stress_constraint_matters(tmp_path, constraint_on):
+    """two_mm_beam_mixed (Ackermann + differential drive): the differential-drive base holds the beam's
+    tension only through its drive wheels' yaw couple, so the friction constraint binds; without the stress
+    constraint the QP relieves it with an opposite pair of grasp moments that overstresses the beam (von
+    Mises utilization > 1, measured 1.78 by 4 s); with it utilization (von Mises and grasp force) stays ≤ 1
+    for the whole carry, the stress constraint binds and the beam still reaches its goal."""
+    from mm_sim.scenario import load_scenario
+    from mm_sim.team_runner import run_team
+
+    def mutate(d):
+        d["task"]["constraints"] = {"stress": constraint_on}
+
+    res = run_team(load_scenario(scenario_copy(MIXED, tmp_path, mutate)), duration=None if constraint_on else 4.0)
+    u = max(res.utilization)
+    bound = res.team.controller.bound
+    assert "friction" in bound
+    if not constraint_on:
+        assert u > 1.0 and "stress" not in bound
+        return
+    assert u <= 1.0 and "stress" in bound
+    task = res.team.task
+    p_end, _ = res.object_pose[-1]
+    assert np.linalg.norm(p_end - task.object_motion(task.end_time).p) <= 0.005
+    err = np.array(res.tracking_error)
+    assert err[:, 0].max() <= 0.02 and np.degrees(err[:, 1].max()) <= 2.0
+    assert not any("ERROR" in e for e in res.events), res.events
+
+
 BAD = [
     ("lift out of reach", lambda d: d["task"].update(lift=0.8), "carry.yaml: task.lift: mm1 cannot lift grasp 'left' by 0.8 m"),
     ("grasp limit below the weight share", "weak_grasps",
@@ -204,15 +236,12 @@ def test_margin_normals_equal_the_motion_in_the_turn(tmp_path):
 
 def test_carry_with_ackermann_and_differential_drive_bases(tmp_path):
     """The controller drives other base types too: an Ackermann (4-wheel, steered front pair) and a
-    differential-drive field carrier carry the beam into the turn; both follow it and the object is tracked."""
+    differential-drive field carrier (two_mm_beam_mixed.yaml) carry the beam into the turn; both follow it and
+    the object is tracked."""
     from mm_sim.scenario import load_scenario
     from mm_sim.team_runner import run_team
 
-    def mutate(d):
-        d["robots"][0]["robot"] = str(CONFIG / "robots" / "field_carrier_ackermann.yaml")
-        d["robots"][1]["robot"] = str(CONFIG / "robots" / "field_carrier_diff.yaml")
-
-    res = run_team(load_scenario(carry_scenario(tmp_path, mutate)), duration=14.0)
+    res = run_team(load_scenario(scenario_copy(MIXED, tmp_path)), duration=14.0)
     err = np.array(res.tracking_error)
     assert err[:, 0].max() <= 0.02 and np.degrees(err[:, 1].max()) <= 2.0
     F, _, _ = res.team.task.formation(res.team.t)

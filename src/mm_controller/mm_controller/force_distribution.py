@@ -13,6 +13,10 @@ r_k = p_k − p_c.
       grasp force              |G_x| + |G_y| + |G_z| ≤ f_max (an octahedron inside the ball ‖G_f‖ ≤ f_max:
                                utilization ≤ 1)
       actuator torques         |u_k⁰ + U_k (G_k − G_k⁰)| ≤ u_max,k
+    and, for the team (the object couples every grasp):
+      element stress           vm_e + a_e (G − G_now) ≤ σ_max, the von Mises stress of every element
+                               linearized in the grasp wrenches at the object's current state
+                               (mm_object_fem.limits.StressSensitivity; utilization ≤ 1)
 
 W_req and G_nom come from the augmented-object model (eq. 23): G_nom is its distribution (plus any internal-
 force setpoint, projected on the null space of A), W_req = A G_nom.  Without active constraints the QP returns
@@ -64,15 +68,27 @@ class Distribution:
     active: dict = field(default_factory=dict)  # constraint group -> True if any row is active
 
 
-GROUPS = ("normal", "friction", "grasp_force", "torque")
+@dataclass
+class StressLimits:
+    """The object's linearized stress at the current state: vm(G) ≈ vm + A (G − G_now) ≤ limit."""
+
+    vm: np.ndarray              # (E,) von Mises stress now [Pa]
+    A: np.ndarray               # (E, 6m) ∂vm/∂G [Pa per N, N m], world axes
+    G_now: np.ndarray           # (6m,) the grasp wrenches vm belongs to
+    limit: float                # [Pa], what the QP keeps (the material limit less any cushion)
+
+
+GROUPS = ("normal", "friction", "grasp_force", "torque", "stress")
 
 
 def distribute(A: np.ndarray, W_req: np.ndarray, G_nom: np.ndarray, robots: list[RobotLimits],
                grasp_force_limit: float | None, enabled: dict | None = None,
-               w_track: float = 1.0, w_int: float = 1e-4, G_prev: np.ndarray | None = None,
-               w_smooth: float = 1e-3) -> Distribution:
+               stress: StressLimits | None = None, w_track: float = 1.0, w_int: float = 1e-4, G_prev: np.ndarray | None = None,
+               w_smooth: float = 1e-2) -> Distribution:
     """Solve the distribution QP; ``enabled`` maps a group of GROUPS to False to drop it; ``G_prev`` (the last
-    solution) adds w_smooth ‖G − G_prev‖², which keeps the distribution from chattering on active bounds."""
+    solution) adds w_smooth ‖G − G_prev‖², which keeps the distribution from chattering on active bounds (with
+    w_smooth = 1e-3 its jumps as constraints switched in two_mm_beam_mixed excited the beam's bending
+    vibration: von Mises transients 8 % above the quasi-static model; 1e-2 keeps them within 3 %)."""
     en = {g: True for g in GROUPS} if enabled is None else {g: enabled.get(g, True) for g in GROUPS}
     n = G_nom.size
     H = w_track * A.T @ A + w_int * np.eye(n)
@@ -109,11 +125,20 @@ def distribute(A: np.ndarray, W_req: np.ndarray, G_nom: np.ndarray, robots: list
             ok = np.isfinite(r.u_max)
             U, c = r.U[ok], r.u0[ok] - r.U[ok] @ G0
             add(k, np.vstack([U, -U]), np.concatenate([r.u_max[ok] - c, r.u_max[ok] + c]), "torque")
+    if en["stress"] and stress is not None:
+        A_u = stress.A / stress.limit           # in utilization units: rows scaled like the others' (~1)
+        blocks.append(A_u)
+        ub.append(1.0 - stress.vm / stress.limit + A_u @ stress.G_now)
+        tags.extend(["stress"] * len(stress.vm))
     rows = blocks
     C = np.vstack(rows) if rows else np.zeros((0, n))
     u = np.concatenate(ub) if ub else np.zeros(0)
     qp = proxsuite.proxqp.dense.QP(n, 0, len(u))
     qp.settings.eps_abs = 1e-9
+    # proxsuite's default infeasibility tolerances (1e-4) declared feasible problems with the stress rows
+    # (many near-parallel rows in utilization units) primal infeasible and returned G = 0
+    qp.settings.eps_primal_inf = 1e-12
+    qp.settings.eps_dual_inf = 1e-12
     qp.settings.initial_guess = proxsuite.proxqp.InitialGuess.NO_INITIAL_GUESS
     qp.init(H, g, None, None, C if len(u) else None, -1e20 * np.ones(len(u)) if len(u) else None,
             u if len(u) else None)

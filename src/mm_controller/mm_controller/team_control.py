@@ -16,7 +16,8 @@ Every control step, from the robots' states (q_k, η_k):
    rear axle, with path-tracking feedback, and holds the arm posture in what is left.
 4. Force distribution.  The object's share of F⊕ (what each grasp must exert on the object) is the nominal
    G_nom of the distribution QP (force_distribution.py), which keeps the wheels loaded, inside friction, the
-   grasps within their force limit and the actuators within their limits; F_k = Λ_k a*_k + μ_k + ν_k + G_k.
+   grasps within their force limit, the object's elements below their von Mises limit (linearized at the
+   object's current state) and the actuators within their limits; F_k = Λ_k a*_k + μ_k + ν_k + G_k.
 5. Actuators.  u_k solves B_k u_k = Γ_k (least norm: redundant drive wheels share the torque).
 
 The bases follow the object on paths their rolling constraints allow: the formation frame F moves along the
@@ -36,7 +37,7 @@ from mm_dynamics.dynamics import (actuator_maps, ee_jacobian, ee_motion, operati
                                   wheel_ground_reactions)
 
 from .augmented import augmented_object_model, object_rotation
-from .force_distribution import RobotLimits, distribute, object_wrench_map
+from .force_distribution import RobotLimits, StressLimits, distribute, object_wrench_map
 from .stability import normal_force_sensitivity
 from .trajectory import CarryTask, quintic
 
@@ -87,8 +88,10 @@ class DistributionSettings:
     grasp_force_limit: float | None = None
     internal_force: float = 0.0
     enabled: dict | None = None
-    cushion: float = 0.05            # the QP keeps N ≥ N_min + 5 % of static and |F_t| ≤ 0.95 η N: room for the
-                                     # one control step its linearization lags the motion
+    cushion: float = 0.05            # the QP keeps N ≥ N_min + 5 % of static, |F_t| ≤ 0.95 η N and von Mises ≤
+                                     # 95 % of the limit: room for the one control step its linearization lags
+                                     # the motion and for the quasi-static stress model's error (measured ≈ 1 %
+                                     # at rest, ≤ 3 % in the turns of two_mm_beam_mixed)
 
 
 class CarryController:
@@ -99,12 +102,15 @@ class CarryController:
         axes x, y, z (Ψᵀ f_g(e_i)) [N, N m per m/s²]: as the object turns, its weight's share of every grasp
         (moments of the overhangs included) turns with it — F_g = R̄ Ψᵀ f_g(R_oᵀ g)
     p_ref, R_ref : grasp positions / orientations at the start (the condensation's reference)
+    stress : mm_object_fem.limits.StressSensitivity (grasp order = robot order) for the QP's stress
+        constraint; None: no stress limit
     """
 
     def __init__(self, robots: list[RobotTaskFrame], condensed, f_grasp_gravity: np.ndarray,
                  p_ref: np.ndarray, R_ref: np.ndarray, task: CarryTask, gains: CarryGains = CarryGains(),
-                 distribution: DistributionSettings | None = DistributionSettings()) -> None:
+                 distribution: DistributionSettings | None = DistributionSettings(), stress=None) -> None:
         self.robots, self.task, self.gains, self.distribution = robots, task, gains, distribution
+        self.stress = stress
         self.last_G = None
         self.last_distribution = None
         self.bound = {}   # constraint group -> first time [s] it was active (which limits shaped the run)
@@ -201,13 +207,23 @@ class CarryController:
         G_nom = F_all - own  # the object's share: what each grasp must exert on the object
         maps = [self._actuator_map(r, osps[k], st[0], st[1], t) for k, (r, st) in enumerate(zip(self.robots, states))]
         if self.distribution is not None:
-            G = self._distribute(p_now, G_nom, own, maps, states, t)
+            G = self._distribute(p_now, G_nom, own, maps, states, t, self._stress_limits(Ro))
         else:
             G = G_nom
         self.last_G = G
         return [Bp @ (JT @ (own[6 * k:6 * k + 6] + G[6 * k:6 * k + 6])) + null for k, (Bp, JT, null) in enumerate(maps)]
 
-    def _distribute(self, p_now, G_nom, own, maps, states, t: float) -> np.ndarray:
+    def _stress_limits(self, Ro: np.ndarray) -> StressLimits | None:
+        """The object's von Mises stress, predicted by its quasi-static model (StressSensitivity) and
+        linearized about the last commanded distribution, like the robots' constraints (a bound moving with the
+        measured wrenches makes an oscillating fixed-point loop)."""
+        if self.stress is None or self.distribution is None:
+            return None
+        G = self.last_G if self.last_G is not None else np.kron(np.eye(2 * len(self.robots)), Ro) @ self.stress.G_ref
+        vm, A = self.stress.linearized(G, Ro)
+        return StressLimits(vm, A, G, (1.0 - self.distribution.cushion) * self.stress.limit)
+
+    def _distribute(self, p_now, G_nom, own, maps, states, t: float, stress: StressLimits | None) -> np.ndarray:
         cfg = self.distribution
         m = len(self.robots)
         A = object_wrench_map(p_now, p_now.mean(axis=0))
@@ -243,7 +259,7 @@ class CarryController:
             tang[0::2], tang[1::2] = gr.longitudinal, gr.lateral
             limits.append(RobotLimits(gr.normal, D, r.n_floor, tang, T,
                                       (1.0 - cfg.cushion) * r.mm.spec.platform.friction, u0, U, r.u_max, W0))
-        sol = distribute(A, A @ G_nom, G_nom, limits, cfg.grasp_force_limit, cfg.enabled, G_prev=self.last_G)
+        sol = distribute(A, A @ G_nom, G_nom, limits, cfg.grasp_force_limit, cfg.enabled, stress, G_prev=self.last_G)
         self.last_distribution = sol
         for grp, on in sol.active.items():
             if on:

@@ -58,3 +58,93 @@ def utilization(obj: FEObject, x: np.ndarray, R: np.ndarray | None = None,
     events += [f"{when}grasp force limit exceeded at grasp {n} (utilization {u:.3f})"
                for n, u in grasps.items() if u > 1.0]
     return Utilization(elem, grasps, best, where, events)
+
+
+class StressSensitivity:
+    """Element von Mises stress linearized in the grasp wrenches, for the distribution QP's utilization
+    constraint (seed 001 §5: the object must not be damaged).
+
+    Quasi-static model at the grasp coordinates (the Guyan condensation of ``grasp.py``): a change ΔG of the
+    wrenches the grasps exert on the object (6m, [N, N m], reference axes, about the grasp points) splits
+    into a net wrench, which accelerates the object as a rigid body, and a self-equilibrated rest.  With
+    inertia relief (the rigid-body acceleration's inertial load M0 Φ ā balances the net part,
+    ā = (ΦᵀM0Φ)⁻¹ΦᵀΔG, Φ the rigid motions of the grasp coordinates)
+
+        δP = K0⁺ (I − M0 Φ (ΦᵀM0Φ)⁻¹ Φᵀ) ΔG,    u = Ψ δP,
+
+    K0⁺ the pseudo-inverse on the self-equilibrated wrenches (range K0 = Φ^⊥).  The element stress measures
+    (``stress_measures``: linear in the co-rotated deformation and invariant under rigid motion) change by
+    Δs = L ΔG, L from central differences of the measures along u at the reference state, so that
+    s(G) = s_ref + L (G − G_ref).  Gravity is a body force proportional to mass like the inertial load, so a
+    tilt of the object (its weight turning in the reference axes) is covered by the same relief.  Valid well
+    below the first grasps-clamped internal mode; the slaves' inertia beyond the Guyan shapes is neglected.
+
+    Parameters: obj (FEObject), cond (CondensedObject) and the grasp order ``names`` (the QP's), the reference
+    state (x, R) (e.g. the static start) and G_ref (6m,), the grasp wrenches on the object there.
+    """
+
+    def __init__(self, obj: FEObject, cond, names: list[str], x: np.ndarray, R: np.ndarray | None,
+                 G_ref: np.ndarray) -> None:
+        from .dynamics import rotation_exp
+        from mm_dynamics.geometry import skew
+
+        self.obj = obj
+        lim = obj.spec.limits.von_mises
+        if lim is None:
+            raise ValueError("the object has no von Mises limit")
+        self.limit = float(lim)
+        m = len(names)
+        order = np.concatenate([np.arange(6 * cond.names.index(g), 6 * cond.names.index(g) + 6) for g in names])
+        M0, K0 = cond.M0[np.ix_(order, order)], cond.K0[np.ix_(order, order)]
+        Psi = np.asarray(cond.Psi)[:, order]
+        P = np.array([obj.grasp_points[g] for g in names])
+        c = P.mean(axis=0)
+        Phi = np.zeros((6 * m, 6))
+        for k in range(m):
+            Phi[6 * k:6 * k + 3, :3] = np.eye(3)
+            Phi[6 * k:6 * k + 3, 3:] = -skew(P[k] - c)
+            Phi[6 * k + 3:6 * k + 6, 3:] = np.eye(3)
+        relief = np.eye(6 * m) - M0 @ Phi @ np.linalg.solve(Phi.T @ M0 @ Phi, Phi.T)
+        U = Psi @ (np.linalg.pinv(K0, rcond=1e-10, hermitian=True) @ relief)   # (ndof, 6m) per unit wrench
+        d = obj.dofs_per_node
+        size = float(np.ptp(obj.nodes0, axis=0).max())
+        group = obj.group
+        cols = []
+        for j in range(6 * m):
+            u = U[:, j].reshape(-1, d)
+            amp = np.abs(u[:, :3]).max() / size + (np.abs(u[:, 3:]).max() if d == 6 else 0.0)
+            eps = 1e-7 / max(amp, 1e-300)      # wrench step giving ~1e-7 strain-like deformation
+            pm = []
+            for sgn in (1.0, -1.0):
+                xs = x + sgn * eps * u[:, :3]
+                Rs = None if d == 3 else np.einsum("nij,njk->nik", rotation_exp(sgn * eps * u[:, 3:]), R)
+                pm.append(group.stress_measures(xs, Rs))
+            cols.append((pm[0] - pm[1]) / (2.0 * eps))
+        self.L = np.stack(cols, axis=-1)       # (E, k, 6m): ∂s/∂G, reference axes
+        self.m = m
+        self.s_ref = group.stress_measures(x, R)
+        self.G_ref = np.asarray(G_ref, float)
+
+    def _to_reference(self, R_o: np.ndarray) -> np.ndarray:
+        return np.kron(np.eye(2 * self.m), np.asarray(R_o).T)   # world → reference axes, every grasp block
+
+    def measures_at(self, G: np.ndarray, R_o: np.ndarray) -> np.ndarray:
+        """(E, k) the stress measures the model predicts for grasp wrenches G (6m, world axes) on the object
+        turned by R_o from the reference."""
+        return self.s_ref + self.L @ (self._to_reference(R_o) @ G - self.G_ref)
+
+    def linearized(self, G: np.ndarray, R_o: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """(vm (E,), A (E, 6m)): the predicted von Mises stress [Pa] at grasp wrenches G (world axes) and its
+        gradient in G: vm(G′) ≈ vm + A (G′ − G)."""
+        s = self.measures_at(G, R_o)
+        E, k = s.shape
+        vm = self.obj.group.von_mises_of(s)
+        h = 1e-6 * (np.abs(s).max(axis=0) + 1e-3 * np.abs(s).max() + 1e-12)   # per-component step
+        probe = np.repeat(s[None], 2 * k, axis=0)
+        for i in range(k):
+            probe[2 * i, :, i] += h[i]
+            probe[2 * i + 1, :, i] -= h[i]
+        v = self.obj.group.von_mises_of(probe)                                  # (2k, E)
+        grad = ((v[0::2] - v[1::2]) / (2.0 * h[:, None])).T                     # (E, k) ∂vm/∂s
+        A_ref = np.einsum("ek,ekj->ej", grad, self.L)                            # (E, 6m) reference axes
+        return vm, A_ref @ self._to_reference(R_o)

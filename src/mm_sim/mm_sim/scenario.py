@@ -303,7 +303,7 @@ def _task(r: Reader | None) -> Task:
                  r.number("duration", positive=True))
     else:
         cons = r.child("constraints", {})
-        groups = ("normal", "friction", "grasp_force", "torque")
+        from mm_controller.force_distribution import GROUPS as groups
         for key in cons.data:
             if key not in groups:
                 raise cons.error(key, f"unknown constraint group (one of {', '.join(groups)})")

@@ -60,5 +60,12 @@ class ElementGroup(Protocol):
     def von_mises(self, x: np.ndarray, R: np.ndarray | None = None) -> np.ndarray:
         """(n_elements,) maximum von Mises stress [Pa] in each element (co-rotated, small strain)."""
 
+    def stress_measures(self, x: np.ndarray, R: np.ndarray | None = None) -> np.ndarray:
+        """(n_elements, k) stress measures linear in the co-rotated deformation, invariant under rigid motion
+        (beams: section resultants at both ends; tets: element-frame stress components)."""
+
+    def von_mises_of(self, measures: np.ndarray) -> np.ndarray:
+        """(…,) von Mises stress [Pa] from stress measures (…, k): von_mises = von_mises_of(stress_measures)."""
+
     def element_volumes(self) -> np.ndarray:
         """(n_elements,) reference volumes [m³]."""

@@ -794,7 +794,16 @@ class CorotationalBeams:
         where the corner τ is actually 0), and transverse shear stresses from shear forces are
         neglected (Euler–Bernoulli).
         """
-        sf = self.section_forces(x, R)
+        return self.von_mises_of(self.stress_measures(x, R))
+
+    def stress_measures(self, x: np.ndarray, R: np.ndarray | None = None) -> np.ndarray:
+        """(E, 8) the section resultants of both ends, [N, T, M_y, M_z] × (end a, end b) [N, N m]: linear in
+        the co-rotated deformation and invariant under rigid motion; ``von_mises_of`` turns them into stress."""
+        return self.section_forces(x, R).reshape(self.n_elements, 8)
+
+    def von_mises_of(self, measures: np.ndarray) -> np.ndarray:
+        """(…,) maximum von Mises stress [Pa] of the elements from their stress measures (…, 8) (see von_mises)."""
+        sf = np.asarray(measures).reshape(*np.shape(measures)[:-1], 2, 4)
         sig = self.section.max_normal_stress(sf[..., 0], sf[..., 2], sf[..., 3])
         tau = np.abs(sf[..., 1]) * self._tau_per_T
-        return np.sqrt(sig ** 2 + 3.0 * tau ** 2).max(axis=1)
+        return np.sqrt(sig ** 2 + 3.0 * tau ** 2).max(axis=-1)

@@ -824,9 +824,19 @@ class CorotationalTets:
 
     def von_mises(self, x: np.ndarray, R: np.ndarray | None = None) -> np.ndarray:
         """(E,) von Mises stress [Pa] of the co-rotated small-strain stress (constant per tet; R ignored)."""
+        return self.von_mises_of(self.stress_measures(x))
+
+    def stress_measures(self, x: np.ndarray, R: np.ndarray | None = None) -> np.ndarray:
+        """(E, 6) co-rotated (element-frame) stress [σ_xx, σ_yy, σ_zz, σ_xy, σ_yz, σ_xz] [Pa]: linear in the
+        co-rotated strain and invariant under rigid motion (R ignored)."""
         s, _ = self._local_stresses(x)
-        return np.sqrt(0.5 * ((s[0, 0] - s[1, 1]) ** 2 + (s[1, 1] - s[2, 2]) ** 2 + (s[2, 2] - s[0, 0]) ** 2)
-                       + 3.0 * (s[0, 1] ** 2 + s[1, 2] ** 2 + s[0, 2] ** 2))
+        return np.stack([s[0, 0], s[1, 1], s[2, 2], s[0, 1], s[1, 2], s[0, 2]], axis=-1)
+
+    def von_mises_of(self, measures: np.ndarray) -> np.ndarray:
+        """(…,) von Mises stress [Pa] from stress measures (…, 6) (see stress_measures)."""
+        s = np.moveaxis(np.asarray(measures), -1, 0)
+        return np.sqrt(0.5 * ((s[0] - s[1]) ** 2 + (s[1] - s[2]) ** 2 + (s[2] - s[0]) ** 2)
+                       + 3.0 * (s[3] ** 2 + s[4] ** 2 + s[5] ** 2))
 
     def inverted(self, x: np.ndarray) -> np.ndarray:
         """(E,) bool: elements with det F <= 0 at positions x (handled, but worth reporting)."""

@@ -164,8 +164,12 @@ def _carry_team(scenario: Scenario, scheme: str, obj, ga, s0, G0, setups, subste
                       speed=task.speed, ramp=task.ramp)
     dist = DistributionSettings(n_min_fraction=scenario.n_min_fraction, grasp_force_limit=obj.spec.limits.grasp_force,
                                 internal_force=task.internal_force, enabled=dict(task.constraints))
+    stress = None
+    if obj.spec.limits.von_mises is not None:
+        from mm_object_fem.limits import StressSensitivity
+        stress = StressSensitivity(obj, cond, regions, s0.x, s0.R, np.concatenate([G0[g] for g in regions]))
     ctrl = CarryController(robots_cfg, (M0, C0, K0), f_g, np.array(p_ref), np.array(R_ref), carry,
-                           distribution=dist)
+                           distribution=dist, stress=stress)
     robots = []
     for e, mm, q, eta, _, _ in setups:
         side_k = RobotSide(e.name, e.grasp.region, mm, q, eta, None, None, scenario.macro_step, substeps,
