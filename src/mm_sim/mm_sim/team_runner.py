@@ -59,16 +59,20 @@ class TeamResult:
     events: list = field(default_factory=list)         # "t=… s mmK: LEVEL: message"
 
 
+def topic_types(robot_names: list[str]) -> list[tuple[str, str]]:
+    """(topic, type) of every recorded topic of a team run (the in-process run and the node graph alike)."""
+    out = []
+    for name in robot_names:
+        out += [(f"/{name}/odom", ODOMETRY), (f"/{name}/joint_states", JOINT_STATE),
+                (f"/{name}/grasp_wrench", WRENCH_STAMPED), (f"/{name}/stability", FLOAT64_MULTI_ARRAY)]
+    return out + [("/object/pose", POSE_STAMPED), ("/object/nodes", POSE_ARRAY),
+                  ("/object/utilization", FLOAT64_MULTI_ARRAY), ("/object/markers", MARKER_ARRAY),
+                  ("/object/desired_pose", POSE_STAMPED), ("/object/tracking_error", FLOAT64_MULTI_ARRAY),
+                  ("/diagnostics", DIAGNOSTIC_ARRAY)]
+
+
 def _topics(writer, team: TeamSimulation) -> None:
-    for r in team.robots:
-        writer.add_topic(f"/{r.name}/odom", ODOMETRY)
-        writer.add_topic(f"/{r.name}/joint_states", JOINT_STATE)
-        writer.add_topic(f"/{r.name}/grasp_wrench", WRENCH_STAMPED)
-        writer.add_topic(f"/{r.name}/stability", FLOAT64_MULTI_ARRAY)
-    for topic, kind in (("/object/pose", POSE_STAMPED), ("/object/nodes", POSE_ARRAY),
-                        ("/object/utilization", FLOAT64_MULTI_ARRAY), ("/object/markers", MARKER_ARRAY),
-                        ("/object/desired_pose", POSE_STAMPED), ("/object/tracking_error", FLOAT64_MULTI_ARRAY),
-                        ("/diagnostics", DIAGNOSTIC_ARRAY)):
+    for topic, kind in topic_types([r.name for r in team.robots]):
         writer.add_topic(topic, kind)
 
 
@@ -111,18 +115,75 @@ class _Monitor:
             self.kinds[k] |= kinds
 
 
-def _desired_pose(res: "TeamResult", t: float) -> tuple[np.ndarray, np.ndarray]:
-    """The task's object pose (position; rotation relative to the reference): hold/lift from the start pose,
-    carry from the controller's task."""
-    p0, R0 = res.object_pose[0]
-    task = res.scenario.task
-    carry = res.team.task
+def desired_object_pose(scenario: Scenario, carry, p0: np.ndarray, R0: np.ndarray,
+                        t: float) -> tuple[np.ndarray, np.ndarray]:
+    """The task's object pose at t (position; rotation relative to the reference): hold/lift from the start
+    pose (p0, R0), carry from the controller's task ``carry``."""
+    task = scenario.task
     if carry is not None:  # the carry task's object frame (rotation relative to the reference pose)
         m = carry.object_motion(t)
         return m.p, m.R @ carry.R_o0.T
     if task.kind == "lift":
         return p0 + np.array([0.0, 0.0, task.height * smooth_step(t, task.start, task.duration)]), R0
     return p0, R0
+
+
+def tracking_error(p, R, pd, Rd) -> tuple[float, float]:
+    """(position error [m], orientation error [rad]) of the object pose (p, R) against (pd, Rd)."""
+    return (float(np.linalg.norm(p - pd)),
+            float(np.arccos(np.clip(0.5 * (np.trace(Rd.T @ R) - 1.0), -1.0, 1.0))))
+
+
+def robot_messages(r, t_ns: int) -> list[tuple[str, dict]]:
+    """/mmK/odom, /mmK/joint_states and /mmK/grasp_wrench of robot side ``r`` at its current state."""
+    mm = r.mm
+    names, pos, vel, eff, v = joint_state_arrays(mm, r.q, r.eta, r.u)
+    return [(f"/{r.name}/odom", msg_from_odometry(r.name, t_ns, r.q, v[:3], mm.spec.platform.com_height)),
+            (f"/{r.name}/joint_states", msg_from_joint_state(t_ns, names, pos, vel, eff)),
+            (f"/{r.name}/grasp_wrench", msg_from_wrench(t_ns, r.load))]
+
+
+def stability_messages(robots, reports, t_ns: int) -> list[tuple[str, dict]]:
+    """/mmK/stability of every robot and one /diagnostics array with a status per robot."""
+    out, statuses = [], []
+    for r, rep in zip(robots, reports):
+        wheels = [wi.spec.name for wi in r.mm.wheels]
+        out.append((f"/{r.name}/stability", msg_from_stability(rep.vector(), VECTOR_LABELS, wheels)))
+        values = {"min_normal_force_N": f"{rep.min_normal:.3f}", "normal_margin_N": f"{rep.normal_margin:.3f}",
+                  "friction_utilization": f"{rep.friction_utilization:.4f}",
+                  "force_angle_N_rad": f"{rep.force_angle:.3f}", "zmp_margin_m": f"{rep.zmp_margin:.4f}"}
+        statuses.append({"level": rep.level, "name": f"{r.name}/stability", "hardware_id": r.name,
+                         "message": "; ".join(rep.messages) or "margins OK", "values": values})
+    return out + [("/diagnostics", msg_from_diagnostics(t_ns, statuses))]
+
+
+def object_messages(side, util, pose, desired, err, faces, width: float, t_ns: int) -> list[tuple[str, dict]]:
+    """The /object/* topics of object side ``side`` at its current state."""
+    s, obj = side.state, side.integrator.obj
+    (p, R), (pd, Rd) = pose, desired
+    return [("/object/desired_pose", msg_from_pose(t_ns, pd, Rd)),
+            ("/object/tracking_error", {"layout": {"dim": [{"label": "position_m,orientation_rad",
+                                                             "size": 2, "stride": 2}]}, "data": list(err)}),
+            ("/object/pose", msg_from_pose(t_ns, p, R)),
+            ("/object/nodes", msg_from_nodes(t_ns, s.x, s.R)),
+            ("/object/utilization", msg_from_utilization(util.max_value, util.grasps, util.elements)),
+            ("/object/markers", msg_from_object_markers(t_ns, obj.kind, s.x, obj.cells, faces, util.elements,
+                                                        [s.frames[g].p for g in side.grasps], width))]
+
+
+def marker_geometry(obj) -> tuple[np.ndarray | None, float]:
+    """(boundary faces of a tet mesh, drawn width of a beam [m]) for /object/markers."""
+    faces = boundary_faces(obj.cells) if obj.kind == "tet" else None
+    width = float(obj.spec.mesh.params.get("width", 2 * obj.spec.mesh.params.get("radius", 0.025))) \
+        if obj.kind == "beam" else 0.0
+    return faces, width
+
+
+def object_sample(side):
+    """(utilization, (p, R)) of the object side now."""
+    s, obj = side.state, side.integrator.obj
+    return (utilization(obj, s.x, s.R, {g: w for g, w in zip(side.grasps, side.wrenches)}),
+            object_pose(obj, s.x, s.R))
 
 
 def run_team(scenario: Scenario, duration: float | None = None, record: Path | None = None,
@@ -133,9 +194,7 @@ def run_team(scenario: Scenario, duration: float | None = None, record: Path | N
     n_steps = int(round(duration / scenario.macro_step))
     every = int(round(1.0 / (scenario.publish_hz * scenario.macro_step)))
     obj = team.object.integrator.obj
-    faces = boundary_faces(obj.cells) if obj.kind == "tet" else None
-    width = float(obj.spec.mesh.params.get("width", 2 * obj.spec.mesh.params.get("radius", 0.025))) \
-        if obj.kind == "beam" else 0.0
+    faces, width = marker_geometry(obj)
     writer = None
     if record is not None:
         from .bag import BagWriter
@@ -167,48 +226,24 @@ def _sample(res: TeamResult, team: TeamSimulation, writer, E0: float, faces, wid
     t = team.t
     t_ns = int(round(t * 1e9))
     side = team.object
-    s = side.state
-    obj = side.integrator.obj
-    loads = np.array([r.load for r in team.robots])
-    p, R = object_pose(obj, s.x, s.R)
-    util = utilization(obj, s.x, s.R, {g: w for g, w in zip(side.grasps, side.wrenches)})
+    util, (p, R) = object_sample(side)
     res.t.append(t)
-    res.loads.append(loads)
+    res.loads.append(np.array([r.load for r in team.robots]))
     res.object_pose.append((p, R))
     res.utilization.append(util.max_value)
     res.energy_balance.append(team.energy() - E0 - team.actuator_work())
-    pd, Rd = _desired_pose(res, t)
-    err_p = float(np.linalg.norm(p - pd))
-    err_R = float(np.arccos(np.clip(0.5 * (np.trace(Rd.T @ R) - 1.0), -1.0, 1.0)))
-    res.tracking_error.append((err_p, err_R))
+    p0, R0 = res.object_pose[0]
+    pd, Rd = desired_object_pose(res.scenario, team.task, p0, R0, t)
+    err = tracking_error(p, R, pd, Rd)
+    res.tracking_error.append(err)
     res.stability.append(list(monitor.latest))
     if writer is None:
         return
-    for r, w in zip(team.robots, loads):
-        mm = r.mm
-        names, pos, vel, eff, v = joint_state_arrays(mm, r.q, r.eta, r.u)
-        writer.write(f"/{r.name}/odom", msg_from_odometry(r.name, t_ns, r.q, v[:3], mm.spec.platform.com_height), t_ns)
-        writer.write(f"/{r.name}/joint_states", msg_from_joint_state(t_ns, names, pos, vel, eff), t_ns)
-        writer.write(f"/{r.name}/grasp_wrench", msg_from_wrench(t_ns, w), t_ns)
-    statuses = []
-    for r, rep in zip(team.robots, monitor.latest):
-        wheels = [wi.spec.name for wi in r.mm.wheels]
-        writer.write(f"/{r.name}/stability", msg_from_stability(rep.vector(), VECTOR_LABELS, wheels), t_ns)
-        values = {"min_normal_force_N": f"{rep.min_normal:.3f}", "normal_margin_N": f"{rep.normal_margin:.3f}",
-                  "friction_utilization": f"{rep.friction_utilization:.4f}",
-                  "force_angle_N_rad": f"{rep.force_angle:.3f}", "zmp_margin_m": f"{rep.zmp_margin:.4f}"}
-        statuses.append({"level": rep.level, "name": f"{r.name}/stability", "hardware_id": r.name,
-                         "message": "; ".join(rep.messages) or "margins OK", "values": values})
-    writer.write("/diagnostics", msg_from_diagnostics(t_ns, statuses), t_ns)
-    writer.write("/object/desired_pose", msg_from_pose(t_ns, pd, Rd), t_ns)
-    writer.write("/object/tracking_error", {"layout": {"dim": [{"label": "position_m,orientation_rad",
-                                                                 "size": 2, "stride": 2}]},
-                                            "data": [err_p, err_R]}, t_ns)
-    writer.write("/object/pose", msg_from_pose(t_ns, p, R), t_ns)
-    writer.write("/object/nodes", msg_from_nodes(t_ns, s.x, s.R), t_ns)
-    writer.write("/object/utilization", msg_from_utilization(util.max_value, util.grasps, util.elements), t_ns)
-    writer.write("/object/markers", msg_from_object_markers(
-        t_ns, obj.kind, s.x, obj.cells, faces, util.elements, [s.frames[g].p for g in side.grasps], width), t_ns)
+    msgs = [m for r in team.robots for m in robot_messages(r, t_ns)]
+    msgs += stability_messages(team.robots, monitor.latest, t_ns)
+    msgs += object_messages(side, util, (p, R), (pd, Rd), err, faces, width, t_ns)
+    for topic, msg in msgs:
+        writer.write(topic, msg, t_ns)
 
 
 def team_summary_lines(res: TeamResult) -> list[str]:

@@ -69,3 +69,37 @@ class GraspLoad:
         if x.shape != (LOAD_SIZE,):
             raise ValueError(f"grasp load: expected {LOAD_SIZE} values, got {x.size}")
         return cls(int(x[0]), x[1:7].copy())
+
+
+@dataclass
+class RobotState:
+    """Robot → controller and stability monitor at macro step ``step`` (the node graph's /mmK/sim_state):
+    seed coordinates q, reduced speeds η and their rate η̇ [SI, seed 001 eq. 20], the efforts u held over the
+    last step [N m] and the wrench W of the object on the end effector over the last step (world axes, at the
+    grasp point) [N, N m].  Layout of :meth:`to_vector`: [step, q (n_q), η (n_η), η̇ (n_η), u (n_u), W (6)]."""
+
+    step: int
+    q: np.ndarray
+    eta: np.ndarray
+    eta_dot: np.ndarray
+    u: np.ndarray
+    load: np.ndarray
+
+    def to_vector(self) -> np.ndarray:
+        return np.concatenate([[float(self.step)], self.q, self.eta, self.eta_dot, self.u, self.load])
+
+    @classmethod
+    def from_vector(cls, x: np.ndarray, n_q: int, n_eta: int, n_u: int) -> "RobotState":
+        x = np.asarray(x, float)
+        n = 1 + n_q + 2 * n_eta + n_u + 6
+        if x.shape != (n,):
+            raise ValueError(f"robot state: expected {n} values, got {x.size}")
+        i = np.cumsum([1, n_q, n_eta, n_eta, n_u])
+        return cls(int(x[0]), x[1:i[1]].copy(), x[i[1]:i[2]].copy(), x[i[2]:i[3]].copy(), x[i[3]:i[4]].copy(),
+                   x[i[4]:].copy())
+
+
+def effort_vector(step: int, u: np.ndarray) -> np.ndarray:
+    """Controller → robot (/mmK/effort_command): [step, u (n_u)] — the efforts [N m] from macro step ``step``
+    on, held until the next command."""
+    return np.concatenate([[float(step)], u])
