@@ -1,6 +1,7 @@
 """The ``mm`` command.
 
 ``mm sim SCENARIO [--duration S] [--record DIR] [--plot DIR] [--coupling cosim|monolithic|bare]``
+``mm launch SCENARIO [--duration S] [--record DIR] [--run-dir DIR]`` (the node graph, separate processes)
 ``mm object modes OBJECT.yaml [--free | --clamp REGION] [-n N]``
 
 Bad input is reported as ``mm: error: FILE: KEY: reason`` on one line, exit status 2.
@@ -42,6 +43,12 @@ def _cmd_sim(args: argparse.Namespace) -> int:
     return 0
 
 
+def _cmd_launch(args: argparse.Namespace) -> int:
+    from .launch import launch
+
+    return launch(args.scenario, args.duration or 0.0, args.record, args.run_dir).code
+
+
 def _cmd_object_modes(args: argparse.Namespace) -> int:
     from mm_object_fem.model import load_object
     from mm_object_fem.modes import natural_modes
@@ -77,6 +84,13 @@ def build_parser() -> argparse.ArgumentParser:
     sim.add_argument("--coupling", choices=("cosim", "monolithic", "bare"), default=None,
                      help="team scenarios: robot-object coupling (default: the scenario's)")
     sim.set_defaults(func=_cmd_sim)
+    lau = sub.add_parser("launch", help="run a team scenario through the ROS 2 node graph (one process per node)")
+    lau.add_argument("scenario", type=Path, help="scenario YAML file (with an object)")
+    lau.add_argument("--duration", type=float, default=None, help="sim time [s] (default: the scenario's)")
+    lau.add_argument("--record", type=Path, default=None, help="record every topic into this rosbag2 directory")
+    lau.add_argument("--run-dir", type=Path, default=None,
+                     help="params files, logs and result files (default: a new temporary directory)")
+    lau.set_defaults(func=_cmd_launch)
     obj = sub.add_parser("object", help="deformable-object tools")
     obj_sub = obj.add_subparsers(dest="object_command", required=True, parser_class=_Parser)
     modes = obj_sub.add_parser("modes", help="natural frequencies of an object file")

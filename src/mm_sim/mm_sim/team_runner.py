@@ -76,7 +76,7 @@ def _topics(writer, team: TeamSimulation) -> None:
         writer.add_topic(topic, kind)
 
 
-class _Monitor:
+class Monitor:
     """Stability margins of every robot at every control step, levels against the static start, events."""
 
     def __init__(self, team: TeamSimulation, thresholds: Thresholds) -> None:
@@ -204,7 +204,7 @@ def run_team(scenario: Scenario, duration: float | None = None, record: Path | N
     res = TeamResult(scenario, team, duration, 0.0, Path(record) if record is not None else None)
     control_every = team.robots[0].control_every
     start = time.perf_counter()
-    monitor = _Monitor(team, Thresholds(scenario.warn_fraction, scenario.n_min_fraction))
+    monitor = Monitor(team, Thresholds(scenario.warn_fraction, scenario.n_min_fraction))
     try:
         for k in range(n_steps + 1):
             if k % control_every == 0 and k > 0:

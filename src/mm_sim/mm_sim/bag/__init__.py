@@ -6,12 +6,13 @@
 """
 
 from .msgdefs import canonical_type, message_definition, message_fields, search_directories
-from .writer import QOS_PRESETS, BagWriter, qos_profile
+from .writer import QOS_PRESETS, BagWriter, cdr_encoder, qos_profile
 
 __all__ = [
     "QOS_PRESETS",
     "BagWriter",
     "canonical_type",
+    "cdr_encoder",
     "message_definition",
     "message_fields",
     "qos_profile",

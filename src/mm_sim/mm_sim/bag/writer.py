@@ -54,7 +54,7 @@ from mcap_ros2._dynamic import serialize_dynamic
 
 from .msgdefs import FieldSpec, canonical_type, message_definition, message_fields
 
-__all__ = ["BagWriter", "QOS_PRESETS", "RMW_DURATION_INFINITE", "qos_profile"]
+__all__ = ["BagWriter", "QOS_PRESETS", "RMW_DURATION_INFINITE", "cdr_encoder", "qos_profile"]
 
 #: ``RMW_DURATION_INFINITE`` as rosbag2 Jazzy writes it ({sec, nsec}).
 RMW_DURATION_INFINITE = {"sec": 9223372036, "nsec": 854775807}
@@ -394,6 +394,19 @@ def _strip_array_defaults(definition: str) -> str:
 def _encoder(type_name: str, definition: str) -> Callable[[Any], bytes]:
     encoders = serialize_dynamic(type_name, _strip_array_defaults(definition))
     return encoders[type_name]
+
+
+@functools.lru_cache(maxsize=None)
+def cdr_encoder(msg_type: str) -> Callable[[Any], bytes]:
+    """A function message (nested dicts, see :meth:`BagWriter.write`) → CDR bytes with the encapsulation
+    header: what :meth:`BagWriter.write` stores, and what an rclpy publisher sends as a serialized message
+    (``Publisher.publish(bytes)``)."""
+    type_name = canonical_type(msg_type)
+    encode = _encoder(type_name, message_definition(type_name))
+    prepare = _preparer(type_name)
+    if prepare is None:
+        return encode
+    return lambda message: encode(prepare(message))
 
 
 class _Topic:

@@ -1,0 +1,181 @@
+"""``mm launch SCENARIO [--duration S] [--record DIR]``: the node graph as separate OS processes.
+
+There is no ros2 launch on PyPI; this is the launcher.  It writes one ROS params file per node into the run
+directory (``<run>/params/``), starts the recorder first (when recording) and then every node with
+``--ros-args --params-file F -r __ns:=NS -r __node:=NAME`` (exactly what ``ros2 run mm_sim <exe> --ros-args
+…`` does on a ROS install), sends each node's output to ``<run>/logs/``, watches them, and
+
+- at the end (every simulating node exited 0) stops the recorder and prints a summary: duration, real-time
+  factor, minimum stability margins per robot, maximum object utilization, the bag;
+- if a node fails, names it with the last line of its stderr and stops the rest cleanly (SIGINT, then
+  SIGKILL after a grace period), exit status 1;
+- on Ctrl-C stops every node the same way, exit status 130.
+
+Nothing here imports rclpy: the launcher is plain subprocess management.
+"""
+
+from __future__ import annotations
+
+import json
+import shutil
+import signal
+import subprocess
+import sys
+import tempfile
+import time
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+import yaml
+
+from mm_dynamics.errors import ConfigError
+
+from .graph import NodeSpec, graph_nodes, steps
+from .scenario import Scenario, load_scenario
+
+GRACE = 5.0  # s a node gets to exit after SIGINT
+
+
+@dataclass
+class LaunchResult:
+    code: int
+    run_dir: Path
+    lines: list
+
+
+def _executable(exe: str) -> str:
+    here = Path(sys.executable).parent / exe
+    found = str(here) if here.exists() else shutil.which(exe)
+    if found is None:
+        raise ConfigError(exe, "executable", "not found next to this Python nor on PATH (install mm_sim)")
+    return found
+
+
+def write_params(spec: NodeSpec, scenario: Path, common: dict, out: Path) -> Path:
+    """The ROS params file of one node (keyed by its fully qualified name)."""
+    path = out / f"{spec.fqn.strip('/').replace('/', '.')}.yaml"
+    path.write_text(yaml.safe_dump({spec.fqn: {"ros__parameters": {"scenario": str(scenario), **common,
+                                                                    **spec.params}}}, sort_keys=False))
+    return path
+
+
+def _stop(procs: dict, skip=()) -> None:
+    live = {k: p for k, p in procs.items() if p.poll() is None and k not in skip}
+    for p in live.values():
+        p.send_signal(signal.SIGINT)
+    deadline = time.monotonic() + GRACE
+    for p in live.values():
+        try:
+            p.wait(max(0.1, deadline - time.monotonic()))
+        except subprocess.TimeoutExpired:
+            p.kill()
+            p.wait()
+
+
+def _last_line(path: Path) -> str:
+    lines = [ln for ln in path.read_text(errors="replace").splitlines() if ln.strip()] if path.exists() else []
+    return lines[-1] if lines else "(no output)"
+
+
+def _shm_clean() -> None:
+    fastdds = Path(sys.executable).parent / "fastdds"
+    if fastdds.exists():
+        subprocess.run([str(fastdds), "shm", "clean"], capture_output=True, timeout=30)
+
+
+def launch(scenario_path: Path | str, duration: float = 0.0, record: Path | None = None,
+           run_dir: Path | None = None, node_params: dict | None = None, quiet: bool = False) -> LaunchResult:
+    """Run the graph of ``scenario_path``; ``node_params`` maps a node's fully qualified name to extra
+    parameters (e.g. ``{"/mm1/robot_sim": {"callback_delay_max": 0.002}}``)."""
+    scenario_path = Path(scenario_path).resolve()
+    sc = load_scenario(scenario_path)
+    if sc.object is None:
+        raise ConfigError(str(scenario_path), "object", "mm launch runs team scenarios (robots + an object)")
+    if record is not None:
+        record = Path(record).resolve()
+        if record.exists() and any(record.iterdir()):
+            raise ConfigError(str(record), "--record", "directory exists and is not empty")
+        if record.exists():
+            record.rmdir()
+    run_dir = Path(run_dir or tempfile.mkdtemp(prefix="mm_launch_")).resolve()
+    (run_dir / "params").mkdir(parents=True, exist_ok=True)
+    (run_dir / "logs").mkdir(exist_ok=True)
+    nodes = graph_nodes(sc, record is not None)
+    extra = node_params or {}
+    unknown = set(extra) - {n.fqn for n in nodes}
+    if unknown:
+        raise ConfigError("node_params", sorted(unknown)[0], f"no such node (nodes: {', '.join(n.fqn for n in nodes)})")
+    common = {"duration": float(duration), "run_dir": str(run_dir), "recording": record is not None}
+    procs: dict[str, subprocess.Popen] = {}
+    logs: dict[str, Path] = {}
+    say = (lambda *a: None) if quiet else (lambda msg: print(msg, flush=True))
+    code = 0
+    start = time.perf_counter()
+    try:
+        for spec in nodes:
+            params = dict(common)
+            if spec.exe == "recorder":
+                params["output"] = str(record)
+            params.update(extra.get(spec.fqn, {}))
+            pfile = write_params(spec, scenario_path, params, run_dir / "params")
+            log = run_dir / "logs" / f"{spec.fqn.strip('/').replace('/', '.')}.log"
+            logs[spec.fqn] = log
+            cmd = [_executable(spec.exe), "--ros-args", "--params-file", str(pfile),
+                   "-r", f"__ns:={spec.namespace}", "-r", f"__node:={spec.name}"]
+            with open(log, "w") as fh:
+                procs[spec.fqn] = subprocess.Popen(cmd, stdout=fh, stderr=subprocess.STDOUT)
+        say(f"mm launch: {len(nodes)} nodes ({', '.join(n.fqn for n in nodes)}); logs in {run_dir / 'logs'}")
+        simulating = [n.fqn for n in nodes if n.exe != "recorder"]
+        while True:
+            failed = [(k, p.returncode) for k, p in procs.items() if p.poll() is not None and p.returncode != 0]
+            if failed:
+                name, rc = failed[0]
+                say(f"mm launch: node {name} failed (exit {rc}): {_last_line(logs[name])}")
+                _stop(procs)
+                _shm_clean()
+                code = 1
+                break
+            if all(procs[k].poll() == 0 for k in simulating):
+                _stop(procs)  # the recorder: SIGINT closes its bag
+                rec = [k for k in procs if k not in simulating]
+                if rec and procs[rec[0]].returncode != 0:
+                    say(f"mm launch: node {rec[0]} failed (exit {procs[rec[0]].returncode}): {_last_line(logs[rec[0]])}")
+                    code = 1
+                break
+            time.sleep(0.05)
+    except KeyboardInterrupt:
+        say("mm launch: interrupted, stopping the nodes")
+        _stop(procs)
+        _shm_clean()
+        code = 130
+    wall = time.perf_counter() - start
+    lines = summary_lines(sc, run_dir, record, wall, duration) if code == 0 else []
+    for line in lines:
+        say(line)
+    return LaunchResult(code, run_dir, lines)
+
+
+def summary_lines(sc: Scenario, run_dir: Path, record: Path | None, wall: float, duration: float) -> list[str]:
+    """Duration, real-time factor, minimum margins per robot, maximum utilization, bag — from the nodes'
+    result files."""
+    obj = json.loads((run_dir / "object.json").read_text())
+    mon = json.loads((run_dir / "monitor.json").read_text())
+    st = steps(sc, duration)
+    sim = st.n * st.h
+    lines = [f"scenario {sc.name} through the node graph: {sim:g} s simulated; stepping {obj['wall_time_s']:.2f} s "
+             f"wall (real-time factor {sim / max(obj['wall_time_s'], 1e-9):.2f}x), {wall:.1f} s with start-up",
+             f"  max object utilization {obj['utilization']:.3f}; tracking error max "
+             f"{1e3 * obj['position_error_m']:.2f} mm, {np.degrees(obj['orientation_error_rad']):.3f} deg"]
+    for name, (n_min, alpha, zmp) in mon["min_margins"].items():
+        lines.append(f"  {name} stability minima: normal force {n_min:.1f} N, force-angle measure {alpha:.1f} N rad, "
+                     f"ZMP margin {zmp:.3f} m")
+    ctrl = run_dir / "controller.json"
+    if ctrl.exists():
+        bound = json.loads(ctrl.read_text())["bound"]
+        lines.append("  distribution QP constraints that bound: "
+                     + (", ".join(f"{g} (from t={t:.2f} s)" for g, t in bound.items()) or "none"))
+    lines += [f"  event: {ev}" for ev in mon["events"]]
+    if record is not None:
+        lines.append(f"  bag: {record}")
+    return lines

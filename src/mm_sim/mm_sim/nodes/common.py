@@ -1,0 +1,211 @@
+"""What every node of the graph shares: parameters, QoS, lock-step waiting, message conversion, exit codes.
+
+Lock-step (../shared/NOTES.md): macro step n has sim time t_n = n Δt.  The lock-step topics carry
+std_msgs/Float64MultiArray whose first element is the step n (their "stamp"; layouts in
+``mm_sim.team.exchange``); a node advances from n to n + 1 only when it holds every input of step n.  All of
+them are reliable, keep-all, volatile: nothing is dropped, so the numbers cannot depend on scheduling.  The
+user-facing topics (odometry, poses, stability …) carry header stamps in sim time and are published as CDR
+bytes encoded from the same dicts the in-process bag uses (``mm_sim.conversions``).
+
+Exit codes: 0 done, 2 bad parameters or scenario (one line on stderr naming the parameter, or the file and
+key), 3 a lock-step input did not arrive within ``step_timeout``, 130 interrupted.
+"""
+
+from __future__ import annotations
+
+import array
+import random
+import sys
+import time
+from pathlib import Path
+from typing import Callable
+
+import numpy as np
+
+import rclpy
+from rclpy.executors import SingleThreadedExecutor
+from rclpy.node import Node
+from rclpy.parameter import Parameter
+from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
+from std_msgs.msg import Float64MultiArray, MultiArrayDimension
+
+from ..bag import cdr_encoder
+
+LOCKSTEP_QOS = QoSProfile(history=HistoryPolicy.KEEP_ALL, reliability=ReliabilityPolicy.RELIABLE,
+                          durability=DurabilityPolicy.VOLATILE, depth=1000)
+"""Reliable, keep-all: every lock-step and recorded topic."""
+
+
+class ParameterError(ValueError):
+    """A node parameter is unknown, missing or of the wrong type (the message names it)."""
+
+
+class StepTimeout(RuntimeError):
+    """A lock-step input did not arrive in time (the message names the topic and step)."""
+
+
+# parameters every node takes: name -> (type, default); a default of None means required
+COMMON = {
+    "scenario": (str, None),          # the scenario YAML (the one description of the run)
+    "duration": (float, 0.0),         # s of sim time; 0: the scenario's
+    "run_dir": (str, ""),             # where the node writes its result file ("" : none)
+    "step_timeout": (float, 60.0),    # s of wall time to wait for a lock-step input before giving up
+    "callback_delay_max": (float, 0.0),  # s: sleep a random time up to this in every callback (testing)
+    "recording": (bool, False),       # wait for the recorder's subscriptions before the first step
+}
+BUILTIN = ("use_sim_time", "start_type_description_service")  # every rclpy node declares these
+_TYPES = {str: (Parameter.Type.STRING,), bool: (Parameter.Type.BOOL,),
+          float: (Parameter.Type.DOUBLE, Parameter.Type.INTEGER), int: (Parameter.Type.INTEGER,)}
+_TYPE_NAMES = {str: "a string", bool: "true or false", float: "a number", int: "an integer"}
+
+
+def make_node(name: str, args=None) -> Node:
+    """Init rclpy (with the process's --ros-args) and create the node; every parameter of the params file is
+    declared so that ``read_parameters`` can check them."""
+    rclpy.init(args=args)
+    return Node(name, allow_undeclared_parameters=True, automatically_declare_parameters_from_overrides=True)
+
+
+def read_parameters(node: Node, own: dict) -> dict:
+    """The node's parameters checked against COMMON + ``own`` (name -> (type, default or None if required)):
+    unknown names, wrong types and missing required ones raise ParameterError naming the parameter."""
+    spec = {**COMMON, **own}
+    where = node.get_fully_qualified_name()
+    given = node.get_parameters_by_prefix("")
+    out = {}
+    for key, param in given.items():
+        if key in BUILTIN or key.startswith("qos_overrides"):
+            continue
+        if key not in spec:
+            raise ParameterError(f"{where}: parameter '{key}': unknown (expected one of {', '.join(sorted(spec))})")
+        kind = spec[key][0]
+        if param.type_ not in _TYPES[kind]:
+            raise ParameterError(f"{where}: parameter '{key}': expected {_TYPE_NAMES[kind]}, got {param.value!r}")
+        out[key] = kind(param.value)
+    for key, (kind, default) in spec.items():
+        if key not in out:
+            if default is None:
+                raise ParameterError(f"{where}: parameter '{key}': required")
+            out[key] = default
+    if not Path(out["scenario"]).is_file():
+        raise ParameterError(f"{where}: parameter 'scenario': no such file {out['scenario']!r}")
+    for key in ("duration", "step_timeout", "callback_delay_max"):
+        if out[key] < 0.0:
+            raise ParameterError(f"{where}: parameter '{key}': must be ≥ 0, got {out[key]}")
+    return out
+
+
+class Lockstep:
+    """Inboxes of the node's lock-step inputs and the waiting loop.
+
+    ``subscribe(topic, parse)`` stores every message by its step (data[0]); ``take(topic, step)`` spins the
+    node until that message is there (or ``timeout`` s of wall time have passed: StepTimeout) and removes it.
+    Wall time is read only for the timeout, never in the physics.
+    """
+
+    def __init__(self, node: Node, timeout: float, delay_max: float = 0.0) -> None:
+        self.node, self.timeout, self.delay_max = node, timeout, delay_max
+        self.executor = SingleThreadedExecutor()
+        self.executor.add_node(node)
+        self.inbox: dict[str, dict[int, np.ndarray]] = {}
+        self._rng = random.Random()   # delays only: they must not (and do not) change any number
+
+    def subscribe(self, topic: str) -> None:
+        box = self.inbox.setdefault(topic, {})
+
+        def cb(msg, box=box):
+            if self.delay_max:
+                time.sleep(self._rng.uniform(0.0, self.delay_max))
+            x = np.frombuffer(msg.data, dtype=np.float64).copy() if len(msg.data) else np.zeros(0)
+            box[int(x[0])] = x
+
+        self.node.create_subscription(Float64MultiArray, topic, cb, LOCKSTEP_QOS)
+
+    def take(self, topic: str, step: int) -> np.ndarray:
+        box = self.inbox[topic]
+        if step not in box:
+            self.spin_until(lambda: step in box, f"{topic} of step {step}")
+        return box.pop(step)
+
+    def spin_until(self, ready: Callable[[], bool], what: str) -> None:
+        deadline = time.monotonic() + self.timeout
+        while not ready():
+            if time.monotonic() > deadline:
+                raise StepTimeout(f"{self.node.get_fully_qualified_name()}: no {what} within {self.timeout:g} s")
+            self.executor.spin_once(timeout_sec=0.05)
+
+    def spin_some(self) -> None:
+        self.executor.spin_once(timeout_sec=0.0)
+
+
+class ArrayPublisher:
+    """A lock-step Float64MultiArray publisher with a documented layout label."""
+
+    def __init__(self, node: Node, topic: str, label: str) -> None:
+        self.pub = node.create_publisher(Float64MultiArray, topic, LOCKSTEP_QOS)
+        self.msg = Float64MultiArray()
+        self.label = label
+
+    def publish(self, x: np.ndarray) -> None:
+        msg = self.msg
+        x = np.ascontiguousarray(x, dtype=np.float64)
+        msg.layout.dim = [MultiArrayDimension(label=self.label, size=x.size, stride=x.size)]
+        data = array.array("d")
+        data.frombytes(x.tobytes())
+        msg.data = data
+        self.pub.publish(msg)
+
+
+class DictPublisher:
+    """A user-facing topic: messages as the dicts of ``mm_sim.conversions``, sent as CDR bytes."""
+
+    def __init__(self, node: Node, topic: str, msg_type: str) -> None:
+        pkg, _, name = msg_type.split("/")
+        module = __import__(f"{pkg}.msg", fromlist=[name])
+        self.pub = node.create_publisher(getattr(module, name), topic, LOCKSTEP_QOS)
+        self.encode = cdr_encoder(msg_type)
+
+    def publish(self, message: dict) -> None:
+        self.pub.publish(self.encode(message))
+
+
+def wait_for_subscribers(lock: Lockstep, publishers: list, counts: list[int]) -> None:
+    """Spin until every publisher has at least its count of subscriptions (reliable volatile topics drop what
+    is published before a subscriber matched)."""
+    def ready():
+        return all(p.pub.get_subscription_count() >= c for p, c in zip(publishers, counts))
+    lock.spin_until(ready, "subscribers on " + ", ".join(p.pub.topic_name for p, c in zip(publishers, counts)
+                                                         if p.pub.get_subscription_count() < c))
+
+
+def linger(node: Node, publishers: list, timeout: float = 10.0) -> None:
+    """Before exiting: wait until every subscriber acknowledged what the publishers sent (reliable), then
+    destroy the node."""
+    from rclpy.duration import Duration
+
+    for p in publishers:
+        p.pub.wait_for_all_acked(Duration(seconds=timeout))
+    node.destroy_node()
+
+
+def run_node(main: Callable[[list[str] | None], None]) -> Callable[[], None]:
+    """Console-script entry: run ``main(args)``; one line on stderr and an exit code on failure."""
+    def entry() -> None:
+        from mm_dynamics.errors import ConfigError
+
+        code = 0
+        try:
+            main(None)
+        except (ParameterError, ConfigError) as err:
+            print(str(err).splitlines()[0], file=sys.stderr)
+            code = 2
+        except StepTimeout as err:
+            print(str(err), file=sys.stderr)
+            code = 3
+        except KeyboardInterrupt:
+            code = 130
+        finally:
+            if rclpy.ok():
+                rclpy.try_shutdown()
+        sys.exit(code)
+    return entry

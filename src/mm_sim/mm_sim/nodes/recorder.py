@@ -1,0 +1,88 @@
+"""recorder: raw subscriptions to the graph's topics, written with the shared bag writer into a rosbag2
+directory (MCAP, ``mm_sim.bag``) — what ``ros2 bag record`` would leave (``ros2 run mm_sim recorder
+--params-file F``).  The wire bytes are stored unchanged; the log time is the message's header stamp where
+the type starts with a std_msgs/Header, else the latest /clock.  Small chunks: a killed recorder leaves a
+readable bag up to its last chunk.  Stops on SIGINT/SIGTERM and closes the bag.
+
+Parameters: those of ``common.COMMON`` and ``output`` (the bag directory), ``topics`` (list of
+"name:pkg/msg/Type"; the scenario's topics when empty)."""
+
+from __future__ import annotations
+
+import signal
+import struct
+
+from rclpy.executors import ExternalShutdownException
+
+from ..bag import BagWriter, message_fields
+from ..scenario import load_scenario
+from ..team_runner import topic_types
+from .common import LOCKSTEP_QOS, ParameterError, make_node, read_parameters, run_node
+
+_STAMP = struct.Struct("<iI")
+
+
+def _has_header(msg_type: str) -> bool:
+    fields = message_fields(msg_type)
+    return bool(fields) and fields[0].type.endswith("Header")
+
+
+def main(args=None) -> None:
+    node = make_node("recorder", args)
+    p = read_parameters(node, {"output": (str, None), "topics": (str, "")})
+    where = node.get_fully_qualified_name()
+    sc = load_scenario(p["scenario"])
+    if p["topics"]:
+        try:
+            wanted = [tuple(item.split(":", 1)) for item in p["topics"].split(",")]
+            assert all(len(w) == 2 and w[0].startswith("/") for w in wanted)
+        except AssertionError:
+            raise ParameterError(f"{where}: parameter 'topics': expected '/name:pkg/msg/Type,…', got {p['topics']!r}")
+    else:
+        wanted = topic_types([e.name for e in sc.robots]) + [("/clock", "rosgraph_msgs/msg/Clock")]
+    writer = BagWriter(p["output"], chunk_size=64 * 1024)
+    clock_ns = [0]
+    stop = [False]
+
+    def on_signal(signum, frame):
+        stop[0] = True
+    signal.signal(signal.SIGTERM, on_signal)
+    signal.signal(signal.SIGINT, on_signal)
+
+    for topic, msg_type in wanted:
+        writer.add_topic(topic, msg_type)
+        pkg, _, name = msg_type.split("/")
+        cls = getattr(__import__(f"{pkg}.msg", fromlist=[name]), name)
+        stamped = _has_header(msg_type)
+
+        def cb(data: bytes, topic=topic, stamped=stamped, is_clock=(topic == "/clock")):
+            if is_clock or stamped:
+                sec, nsec = _STAMP.unpack_from(data, 4)
+                t = sec * 1_000_000_000 + nsec
+                if is_clock:
+                    clock_ns[0] = t
+            else:
+                t = clock_ns[0]
+            writer.write_raw(topic, data, t)
+
+        node.create_subscription(cls, topic, cb, LOCKSTEP_QOS, raw=True)
+    from rclpy.executors import SingleThreadedExecutor
+    ex = SingleThreadedExecutor()
+    ex.add_node(node)
+    try:
+        while not stop[0]:
+            ex.spin_once(timeout_sec=0.05)
+        # drain what is still queued: until nothing arrived for 0.2 s
+        idle, seen = 0, -1
+        while idle < 10:
+            ex.spin_once(timeout_sec=0.02)
+            count = writer.message_count()
+            idle, seen = (idle + 1, seen) if count == seen else (0, count)
+    except (KeyboardInterrupt, ExternalShutdownException):
+        pass
+    finally:
+        writer.close()
+        node.destroy_node()
+
+
+entry = run_node(main)
