@@ -2,7 +2,12 @@
 
 from __future__ import annotations
 
+import os
 import sys
+
+# one BLAS thread, as the mm executables use (mm_sim/__init__.py): the graph-vs-in-process tests compare bits
+for _var in ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS"):
+    os.environ[_var] = "1"
 from pathlib import Path
 
 import pytest

@@ -33,6 +33,28 @@ import proxsuite
 from mm_dynamics.geometry import skew
 
 
+def _polish(H, g, C, u, x: np.ndarray) -> np.ndarray:
+    """The QP's solution recomputed from its active set: the KKT system of the active rows, solved by numpy.
+
+    proxsuite's iterates are not bit-reproducible from one process to the next (measured: identical inputs,
+    solutions differing by 1e-43 on near-zero components, which the stiff tie amplified to 1e-12 m within
+    0.6 s of two_mm_beam); the node graph must give the in-process numbers, so the returned distribution is
+    a function of (H, g, C, u) and the active set only.  Kept only if it is feasible and its multipliers are
+    non-negative (else proxsuite's solution is returned)."""
+    n = x.size
+    if not len(u):
+        return np.linalg.solve(H, -g)
+    scale = 1e-7 * max(1.0, float(np.abs(u).max()))
+    act = u - C @ x <= scale
+    A = C[act]
+    kkt = np.block([[H, A.T], [A, np.zeros((len(A), len(A)))]])
+    sol = np.linalg.lstsq(kkt, np.concatenate([-g, u[act]]), rcond=None)[0]
+    xp, lam = sol[:n], sol[n:]
+    if np.all(C @ xp <= u + scale) and np.all(lam >= -1e-9 * max(1.0, float(np.abs(lam).max(initial=0.0)))):
+        return xp
+    return x
+
+
 def object_wrench_map(grasp_points: np.ndarray, center: np.ndarray) -> np.ndarray:
     """A (6, 6m): grasp wrenches → the net wrench on the object at ``center``."""
     m = len(grasp_points)
@@ -143,8 +165,8 @@ def distribute(A: np.ndarray, W_req: np.ndarray, G_nom: np.ndarray, robots: list
     qp.init(H, g, None, None, C if len(u) else None, -1e20 * np.ones(len(u)) if len(u) else None,
             u if len(u) else None)
     qp.solve()
-    G = np.array(qp.results.x)
     status = str(qp.results.info.status).split(".")[-1]
+    G = _polish(H, g, C, u, np.array(qp.results.x))
     active = {grp: False for grp in GROUPS}
     if len(u):
         slack = u - C @ G

@@ -17,6 +17,7 @@ Nothing here imports rclpy: the launcher is plain subprocess management.
 from __future__ import annotations
 
 import json
+import os
 import shutil
 import signal
 import subprocess
@@ -107,6 +108,7 @@ def launch(scenario_path: Path | str, duration: float = 0.0, record: Path | None
     if unknown:
         raise ConfigError("node_params", sorted(unknown)[0], f"no such node (nodes: {', '.join(n.fqn for n in nodes)})")
     common = {"duration": float(duration), "run_dir": str(run_dir), "recording": record is not None}
+    env = {**os.environ, "OPENBLAS_NUM_THREADS": "1", "OMP_NUM_THREADS": "1", "MKL_NUM_THREADS": "1"}  # see mm_sim
     procs: dict[str, subprocess.Popen] = {}
     logs: dict[str, Path] = {}
     say = (lambda *a: None) if quiet else (lambda msg: print(msg, flush=True))
@@ -124,7 +126,7 @@ def launch(scenario_path: Path | str, duration: float = 0.0, record: Path | None
             cmd = [_executable(spec.exe), "--ros-args", "--params-file", str(pfile),
                    "-r", f"__ns:={spec.namespace}", "-r", f"__node:={spec.name}"]
             with open(log, "w") as fh:
-                procs[spec.fqn] = subprocess.Popen(cmd, stdout=fh, stderr=subprocess.STDOUT)
+                procs[spec.fqn] = subprocess.Popen(cmd, stdout=fh, stderr=subprocess.STDOUT, env=env)
         say(f"mm launch: {len(nodes)} nodes ({', '.join(n.fqn for n in nodes)}); logs in {run_dir / 'logs'}")
         simulating = [n.fqn for n in nodes if n.exe != "recorder"]
         while True:

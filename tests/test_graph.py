@@ -1,0 +1,208 @@
+"""The ROS 2 node graph (issue 6): separate OS processes started by ``mm launch``, lock-step over topics.
+
+Graph vs in-process co-simulation: identical states (bit for bit); a second run identical; identical again
+with a CPU-burning process beside it and random delays in two nodes' callbacks.  Bad parameters: one line
+naming the parameter, exit 2; the launcher names the failed node and stops the rest.  colcon builds the
+executables ``ros2 run`` would start.
+"""
+
+from __future__ import annotations
+
+import os
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+import yaml
+
+from conftest import CONFIG, ROOT, scenario_copy
+
+BEAM = CONFIG / "scenarios" / "two_mm_beam.yaml"
+DURATION = 0.6   # s: 120 macro steps — the hold with the tension ramp, every node and topic exercised
+BIN = Path(sys.executable).parent
+
+
+@pytest.fixture(scope="module", autouse=True)
+def ros_env(tmp_path_factory):
+    """A ROS domain of this test process only, discovery on this host, logs in a temporary directory."""
+    worker = os.environ.get("PYTEST_XDIST_WORKER", "gw0")
+    idx = int(worker[2:]) if worker[2:].isdigit() else 0
+    saved = {k: os.environ.get(k) for k in ("ROS_DOMAIN_ID", "ROS_AUTOMATIC_DISCOVERY_RANGE", "ROS_LOG_DIR")}
+    os.environ["ROS_DOMAIN_ID"] = str(10 + ((os.getpid() // 4) % 22) * 4 + idx % 4)
+    os.environ["ROS_AUTOMATIC_DISCOVERY_RANGE"] = "LOCALHOST"
+    os.environ["ROS_LOG_DIR"] = str(tmp_path_factory.mktemp("roslog"))
+    yield
+    for k, v in saved.items():
+        if v is None:
+            os.environ.pop(k, None)
+        else:
+            os.environ[k] = v
+
+
+def _states(run: Path, names) -> dict:
+    out = {n: dict(np.load(run / f"{n}.npz")) for n in names}
+    out["object"] = dict(np.load(run / "object.npz"))
+    return out
+
+
+def _identical(a: dict, b: dict) -> None:
+    for part in a:
+        for key in a[part]:
+            assert np.array_equal(a[part][key], b[part][key]), (part, key, np.abs(a[part][key] - b[part][key]).max())
+
+
+@pytest.fixture(scope="module")
+def graph_run(tmp_path_factory):
+    from mm_sim.launch import launch
+
+    base = tmp_path_factory.mktemp("graph")
+    res = launch(BEAM, DURATION, record=base / "bag", run_dir=base / "run", quiet=True)
+    assert res.code == 0, [(p.name, p.read_text()[-2000:]) for p in (base / "run" / "logs").iterdir()]
+    return base, res
+
+
+def test_graph_equals_the_in_process_cosimulation(graph_run):
+    """Robot states, efforts and loads, and the FE object's nodes after 120 steps: bit-identical to the
+    in-process run of the same scenario (same stability minima too)."""
+    import json
+
+    from mm_sim.scenario import load_scenario
+    from mm_sim.team_runner import run_team
+
+    base, _ = graph_run
+    res = run_team(load_scenario(BEAM), duration=DURATION)
+    g = _states(base / "run", ["mm1", "mm2"])
+    for r in res.team.robots:
+        for key, val in (("q", r.q), ("eta", r.eta), ("eta_dot", r.eta_dot), ("u", r.u), ("load", r.load)):
+            assert np.array_equal(g[r.name][key], val), (r.name, key)
+    s = res.team.object.state
+    assert np.array_equal(g["object"]["x"], s.x) and np.array_equal(g["object"]["R"], s.R)
+    assert np.array_equal(g["object"]["wrenches"], res.team.object.wrenches)
+    mon = json.loads((base / "run" / "monitor.json").read_text())
+    for name, mins in res.min_margins.items():
+        assert mon["min_margins"][name] == list(mins)
+    # the object really moved: the tension ramp stretched the beam
+    assert np.abs(s.x - res.team.object.integrator.obj.nodes0).max() > 1e-6
+
+
+def test_graph_recording_is_a_rosbag2_bag(graph_run):
+    """The recorder's bag (raw wire bytes) opens in rosbags with every topic at the publish rate."""
+    from rosbags.highlevel import AnyReader
+
+    base, _ = graph_run
+    with AnyReader([base / "bag"]) as reader:
+        counts = {c.topic: c.msgcount for c in reader.connections}
+        odom = next(c for c in reader.connections if c.topic == "/mm1/odom")
+        msgs = [reader.deserialize(raw, c.msgtype) for c, _, raw in reader.messages(connections=[odom])]
+    samples = int(round(DURATION * 100)) + 1
+    for topic in ("/mm1/odom", "/mm2/joint_states", "/mm1/grasp_wrench", "/mm2/stability", "/object/pose",
+                  "/object/nodes", "/object/utilization", "/object/markers", "/object/tracking_error",
+                  "/diagnostics"):
+        assert counts[topic] == samples, (topic, counts.get(topic))
+    assert counts["/clock"] == int(round(DURATION / 0.005))
+    assert msgs[-1].header.stamp.sec * 10**9 + msgs[-1].header.stamp.nanosec == int(DURATION * 1e9)
+    assert msgs[0].child_frame_id == "mm1/base_link"
+
+
+def test_graph_repeats_identically_under_load_and_delays(graph_run, tmp_path):
+    """A second graph run equals the first; so does a third with a CPU-burning process beside it and random
+    delays (up to 3 ms) in the callbacks of one robot and of the object simulator."""
+    from mm_sim.launch import launch
+
+    base, _ = graph_run
+    first = _states(base / "run", ["mm1", "mm2"])
+    again = launch(BEAM, DURATION, run_dir=tmp_path / "again", quiet=True)
+    assert again.code == 0
+    _identical(first, _states(tmp_path / "again", ["mm1", "mm2"]))
+    burner = subprocess.Popen([sys.executable, "-c", "while True: pass"])
+    try:
+        noisy = launch(BEAM, DURATION, run_dir=tmp_path / "noisy", quiet=True,
+                       node_params={"/mm1/robot_sim": {"callback_delay_max": 0.003},
+                                    "/object_sim": {"callback_delay_max": 0.003}})
+    finally:
+        burner.kill()
+        burner.wait()
+    assert noisy.code == 0
+    _identical(first, _states(tmp_path / "noisy", ["mm1", "mm2"]))
+
+
+def _node(exe: str, params: dict, tmp_path: Path, ns: str = "/mm1", name: str = "robot_sim", timeout=120):
+    pfile = tmp_path / f"{name}.yaml"
+    pfile.write_text(yaml.safe_dump({f"{ns.rstrip('/')}/{name}": {"ros__parameters": params}}))
+    return subprocess.run([str(BIN / exe), "--ros-args", "--params-file", str(pfile), "-r", f"__ns:={ns}",
+                           "-r", f"__node:={name}"], capture_output=True, text=True, timeout=timeout)
+
+
+BAD_PARAMS = [
+    ("unknown key", {"scenario": str(BEAM), "robot": "mm1", "sped": 2.0}, "parameter 'sped': unknown"),
+    ("wrong type", {"scenario": str(BEAM), "robot": "mm1", "duration": "long"},
+     "parameter 'duration': expected a number, got 'long'"),
+    ("missing required", {"scenario": str(BEAM)}, "parameter 'robot': required"),
+    ("no such robot", {"scenario": str(BEAM), "robot": "mm7"}, "parameter 'robot': 'mm7' is not a robot"),
+    ("no such scenario", {"scenario": "/nonexistent/s.yaml", "robot": "mm1"}, "parameter 'scenario': no such file"),
+]
+
+
+@pytest.mark.parametrize("label,params,message", BAD_PARAMS, ids=[b[0] for b in BAD_PARAMS])
+def test_bad_parameters_exit_with_one_line_naming_the_parameter(tmp_path, label, params, message):
+    res = _node("robot_sim", params, tmp_path)
+    assert res.returncode == 2, res.stdout + res.stderr
+    lines = [ln for ln in res.stderr.splitlines() if ln.strip()]
+    assert len(lines) == 1 and message in lines[0] and "/mm1/robot_sim" in lines[0], res.stderr
+
+
+def test_missing_urdf_names_the_robot_file_and_key(tmp_path):
+    """A robot file whose arm URDF does not exist: the node's one line names that file and its key."""
+    robot = yaml.safe_load((CONFIG / "robots" / "field_carrier.yaml").read_text())
+    robot["arm"]["urdf"] = "/nonexistent/arm.urdf"
+    (tmp_path / "carrier.yaml").write_text(yaml.safe_dump(robot))
+
+    def mutate(d):
+        d["robots"][0]["robot"] = str(tmp_path / "carrier.yaml")
+    sc = scenario_copy(BEAM, tmp_path, mutate)
+    res = _node("robot_sim", {"scenario": str(sc), "robot": "mm1"}, tmp_path)
+    assert res.returncode == 2, res.stdout + res.stderr
+    lines = [ln for ln in res.stderr.splitlines() if ln.strip()]
+    assert len(lines) == 1 and "carrier.yaml" in lines[0] and "arm.urdf" in lines[0], res.stderr
+
+
+def test_launcher_names_the_failed_node_and_stops_the_rest(tmp_path, capsys):
+    """One node with a bad parameter: ``mm launch`` reports that node and its error and stops every other
+    process (they would otherwise wait for it until their step timeout)."""
+    from mm_sim.launch import launch
+
+    res = launch(BEAM, DURATION, run_dir=tmp_path / "run", node_params={"/mm2/robot_sim": {"bogus": 1}})
+    out = capsys.readouterr().out
+    assert res.code == 1
+    line = next(ln for ln in out.splitlines() if ln.startswith("mm launch: node "))
+    assert "/mm2/robot_sim" in line and "parameter 'bogus': unknown" in line, out
+    ps = subprocess.run(["ps", "-eo", "args"], capture_output=True, text=True).stdout
+    assert str(tmp_path / "run") not in ps   # no node of this run is left
+
+
+def test_colcon_builds_the_ros2_run_executables(tmp_path):
+    """``colcon build`` (colcon from PyPI) on a copy of the packages gives install/<pkg>/lib/<pkg>/<exe> for
+    every node — what ``ros2 run mm_sim robot_sim`` starts — and the built node runs (its parameter check
+    answers)."""
+    ws = tmp_path / "ws"
+    subprocess.run(f"git -C {ROOT} archive HEAD src | tar -x -C {tmp_path} && mkdir -p {ws} && mv {tmp_path}/src {ws}/",
+                   shell=True, check=True)
+    res = subprocess.run([str(BIN / "colcon"), "build", "--base-paths", "src"], cwd=ws, capture_output=True,
+                         text=True, timeout=600)
+    assert res.returncode == 0, res.stdout[-3000:] + res.stderr[-3000:]
+    lib = ws / "install" / "mm_sim" / "lib" / "mm_sim"
+    for exe in ("robot_sim", "object_sim", "controller", "stability_monitor", "recorder"):
+        assert os.access(lib / exe, os.X_OK), exe
+    env = dict(os.environ)
+    site = sorted((ws / "install").glob("*/lib/python3*/site-packages"))
+    env["PYTHONPATH"] = os.pathsep.join(str(p) for p in site)
+    pfile = tmp_path / "p.yaml"
+    pfile.write_text(yaml.safe_dump({"/mm1/robot_sim": {"ros__parameters": {"scenario": str(BEAM), "robot": "mm9"}}}))
+    run = subprocess.run([str(lib / "robot_sim"), "--ros-args", "--params-file", str(pfile), "-r", "__ns:=/mm1"],
+                         capture_output=True, text=True, timeout=120, env=env, cwd=tmp_path)
+    assert run.returncode == 2 and "'mm9' is not a robot" in run.stderr, run.stderr
+    import_check = subprocess.run([sys.executable, "-c", "import mm_sim, sys; print(mm_sim.__file__)"],
+                                  capture_output=True, text=True, env=env, cwd=tmp_path)
+    assert str(ws / "install") in import_check.stdout, import_check.stdout
