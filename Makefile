@@ -17,9 +17,10 @@ $(STAMP): requirements.txt $(foreach p,$(PKGS),$(p)/setup.py)
 	touch $(STAMP)
 
 demo: $(STAMP)
-	rm -rf out/ex1_circle out/two_mm_beam
+	rm -rf out/ex1_circle out/two_mm_beam out/two_mm_beam_run
 	$(VENV)/bin/mm sim config/scenarios/example1_circle.yaml --duration 60 --record out/ex1_circle --plot out/ex1_circle/plots
-	$(VENV)/bin/mm sim config/scenarios/two_mm_beam.yaml --record out/two_mm_beam --plot out/two_mm_beam/plots
+	ROS_AUTOMATIC_DISCOVERY_RANGE=$${ROS_AUTOMATIC_DISCOVERY_RANGE:-LOCALHOST} \
+	  $(VENV)/bin/mm launch config/scenarios/two_mm_beam.yaml --record out/two_mm_beam --run-dir out/two_mm_beam_run
 
 test: $(STAMP)
 	$(PY) -m pytest -q -n 2 tests
@@ -28,6 +29,7 @@ bench: $(STAMP)
 	$(PY) bench/bench_dynamics.py
 	$(PY) bench/bench_fem.py
 	$(PY) bench/bench_team.py
+	$(PY) bench/bench_graph.py
 
 clean:
 	rm -rf out build install log

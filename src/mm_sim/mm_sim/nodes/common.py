@@ -178,6 +178,15 @@ def wait_for_subscribers(lock: Lockstep, publishers: list, counts: list[int]) ->
                                                          if p.pub.get_subscription_count() < c))
 
 
+def percentiles(seconds) -> dict:
+    """{median, p90, p99, max} [ms] of wall-time samples [s] (what the result files report)."""
+    x = 1e3 * np.asarray(seconds, float)
+    if not x.size:
+        return {"median": 0.0, "p90": 0.0, "p99": 0.0, "max": 0.0}
+    return {"median": float(np.median(x)), "p90": float(np.percentile(x, 90)), "p99": float(np.percentile(x, 99)),
+            "max": float(x.max())}
+
+
 def linger(node: Node, publishers: list, timeout: float = 10.0) -> None:
     """Before exiting: wait until every subscriber acknowledged what the publishers sent (reliable), then
     destroy the node."""

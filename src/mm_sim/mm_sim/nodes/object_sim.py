@@ -21,8 +21,8 @@ from ..team.assembly import build_team
 from ..team.exchange import RobotExchange
 from ..team_runner import (desired_object_pose, marker_geometry, object_messages, object_sample, topic_types,
                            tracking_error)
-from .common import (LOCKSTEP_QOS, ArrayPublisher, DictPublisher, Lockstep, linger, make_node, read_parameters,
-                     run_node, wait_for_subscribers)
+from .common import (LOCKSTEP_QOS, ArrayPublisher, DictPublisher, Lockstep, linger, make_node, percentiles,
+                     read_parameters, run_node, wait_for_subscribers)
 
 
 def main(args=None) -> None:
@@ -61,27 +61,31 @@ def main(args=None) -> None:
 
     tick = Clock()
     start = None
+    compute = np.zeros(st.n)   # wall time [s] of each object step
+    sample(0)
     for n in range(st.n):
-        if n % st.every == 0:
-            sample(n)
         records = [RobotExchange.from_vector(lock.take(f"/{name}/exchange", n)) for name in names]
+        t0 = time.perf_counter()
         if start is None:
-            start = time.perf_counter()   # wall time of the stepping only (not the start-up)
-        for pub, load in zip(loads, side.advance(records)):
+            start = t0                    # wall time of the stepping only (not the start-up)
+        answers = side.advance(records)
+        compute[n] = time.perf_counter() - t0
+        for pub, load in zip(loads, answers):
             pub.publish(load.to_vector())
         t_ns = int(round((n + 1) * st.h * 1e9))
         tick.clock.sec, tick.clock.nanosec = t_ns // 1_000_000_000, t_ns % 1_000_000_000
         clock.publish(tick)
+        if (n + 1) % st.every == 0:
+            sample(n + 1)   # after answering: the robots integrate meanwhile
     wall = time.perf_counter() - start if start is not None else 0.0
-    if st.n % st.every == 0:
-        sample(st.n)
     if p["run_dir"]:
         out = Path(p["run_dir"])
         s = side.state
         np.savez(out / "object.npz", step=st.n, x=s.x, R=s.R if s.R is not None else np.zeros(0), v=s.v,
                  wrenches=side.wrenches)
         (out / "object.json").write_text(json.dumps({"steps": st.n, "sim_time_s": st.n * st.h,
-                                                     "wall_time_s": wall, **worst}))
+                                                     "wall_time_s": wall, "step_compute_ms": percentiles(compute),
+                                                     **worst}))
     linger(node, [*loads, *user.values()])
 
 

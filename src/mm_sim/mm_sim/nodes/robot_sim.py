@@ -8,6 +8,7 @@ Parameters: those of ``common.COMMON`` and ``robot`` (the robot's name in the sc
 from __future__ import annotations
 
 import json
+import time
 from pathlib import Path
 
 import numpy as np
@@ -17,8 +18,8 @@ from ..scenario import load_scenario
 from ..team.assembly import build_team
 from ..team.exchange import GraspLoad, RobotState
 from ..team_runner import robot_messages, topic_types
-from .common import (ArrayPublisher, DictPublisher, Lockstep, ParameterError, make_node, linger, read_parameters,
-                     run_node, wait_for_subscribers)
+from .common import (ArrayPublisher, DictPublisher, Lockstep, ParameterError, linger, make_node, percentiles,
+                     read_parameters, run_node, wait_for_subscribers)
 
 
 def main(args=None) -> None:
@@ -51,15 +52,21 @@ def main(args=None) -> None:
         for topic, msg in robot_messages(r, int(round(n * st.h * 1e9))):
             user[topic].publish(msg)
 
+    latency, effort_wait = np.zeros(st.n), []   # wall time [s] of the exchange round trip / the effort wait
     for n in range(st.n):
         if n % st.every == 0:
-            publish_user(n)
+            publish_user(n)   # the state at t_n with the efforts held over the last step, as mm sim records it
         if n % st.control_every == 0:
             state_pub.publish(RobotState(n, r.q, r.eta, r.eta_dot, r.u, r.load).to_vector())
             if driven:
+                t0 = time.perf_counter()
                 r.u = lock.take(f"{ns}/effort_command", n)[1:]
+                effort_wait.append(time.perf_counter() - t0)
         exchange_pub.publish(r.exchange().to_vector())
-        r.advance(GraspLoad.from_vector(lock.take(f"{ns}/grasp_load", n)).wrench)
+        t0 = time.perf_counter()
+        load = GraspLoad.from_vector(lock.take(f"{ns}/grasp_load", n)).wrench
+        latency[n] = time.perf_counter() - t0
+        r.advance(load)
     if st.n % st.every == 0:
         publish_user(st.n)
     if st.n % st.control_every == 0:
@@ -67,7 +74,9 @@ def main(args=None) -> None:
     if p["run_dir"]:
         out = Path(p["run_dir"])
         np.savez(out / f"{r.name}.npz", step=st.n, q=r.q, eta=r.eta, eta_dot=r.eta_dot, u=r.u, load=r.load)
-        (out / f"{r.name}.json").write_text(json.dumps({"robot": r.name, "steps": st.n, "work": r.work}))
+        (out / f"{r.name}.json").write_text(json.dumps({"robot": r.name, "steps": st.n, "work": r.work,
+                                                        "exchange_latency_ms": percentiles(latency),
+                                                        "effort_wait_ms": percentiles(effort_wait)}))
     linger(node, [state_pub, exchange_pub, *user.values()])
 
 
