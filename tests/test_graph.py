@@ -55,11 +55,14 @@ def _identical(a: dict, b: dict) -> None:
 
 @pytest.fixture(scope="module")
 def graph_run(tmp_path_factory):
-    from mm_sim.launch import launch
-
+    """``mm launch`` from the command line, recording."""
     base = tmp_path_factory.mktemp("graph")
-    res = launch(BEAM, DURATION, record=base / "bag", run_dir=base / "run", quiet=True)
-    assert res.code == 0, [(p.name, p.read_text()[-2000:]) for p in (base / "run" / "logs").iterdir()]
+    res = subprocess.run([str(BIN / "mm"), "launch", str(BEAM), "--duration", str(DURATION), "--record",
+                          str(base / "bag"), "--run-dir", str(base / "run")], capture_output=True, text=True,
+                         timeout=600)
+    assert res.returncode == 0, res.stdout + res.stderr + "".join(
+        p.read_text()[-2000:] for p in (base / "run" / "logs").iterdir())
+    assert "real-time factor" in res.stdout and "max object utilization" in res.stdout
     return base, res
 
 
@@ -180,6 +183,26 @@ def test_launcher_names_the_failed_node_and_stops_the_rest(tmp_path, capsys):
     assert "/mm2/robot_sim" in line and "parameter 'bogus': unknown" in line, out
     ps = subprocess.run(["ps", "-eo", "args"], capture_output=True, text=True).stdout
     assert str(tmp_path / "run") not in ps   # no node of this run is left
+
+
+def test_ctrl_c_stops_every_node(tmp_path):
+    """SIGINT to ``mm launch`` (Ctrl-C) once the nodes run: every node is stopped, exit status 130."""
+    import signal
+    import time
+
+    run = tmp_path / "run"
+    proc = subprocess.Popen([str(BIN / "mm"), "launch", str(BEAM), "--duration", "20", "--run-dir", str(run)],
+                            stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+    deadline = time.monotonic() + 120
+    while time.monotonic() < deadline and not (run / "logs").exists():
+        time.sleep(0.2)
+    time.sleep(8.0)   # the nodes are up and stepping
+    proc.send_signal(signal.SIGINT)
+    out, _ = proc.communicate(timeout=60)
+    assert proc.returncode == 130, out
+    assert "interrupted" in out
+    ps = subprocess.run(["ps", "-eo", "args"], capture_output=True, text=True).stdout
+    assert str(run) not in ps
 
 
 def test_colcon_builds_the_ros2_run_executables(tmp_path):

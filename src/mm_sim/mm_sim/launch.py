@@ -107,7 +107,8 @@ def launch(scenario_path: Path | str, duration: float = 0.0, record: Path | None
     unknown = set(extra) - {n.fqn for n in nodes}
     if unknown:
         raise ConfigError("node_params", sorted(unknown)[0], f"no such node (nodes: {', '.join(n.fqn for n in nodes)})")
-    common = {"duration": float(duration), "run_dir": str(run_dir), "recording": record is not None}
+    common = {"duration": float(duration), "run_dir": str(run_dir), "recording": record is not None,
+              "use_sim_time": True}   # the nodes' ROS clocks (logging, rclpy timers) follow /clock
     env = {**os.environ, "OPENBLAS_NUM_THREADS": "1", "OMP_NUM_THREADS": "1", "MKL_NUM_THREADS": "1"}  # see mm_sim
     procs: dict[str, subprocess.Popen] = {}
     logs: dict[str, Path] = {}
