@@ -59,6 +59,24 @@ _TYPES = {str: (Parameter.Type.STRING,), bool: (Parameter.Type.BOOL,),
 _TYPE_NAMES = {str: "a string", bool: "true or false", float: "a number", int: "an integer"}
 
 
+class NodeStart:
+    """What every simulating node starts with: the node, its checked parameters, the scenario, the team built
+    from it (every node builds the same team and uses its part: one description, the same numbers), the
+    step counts and the lock-step inboxes."""
+
+    def __init__(self, name: str, own: dict | None = None, args=None) -> None:
+        from ..graph import steps
+        from ..scenario import load_scenario
+        from ..team.assembly import build_team
+
+        self.node = make_node(name, args)
+        self.params = read_parameters(self.node, own or {})
+        self.scenario = load_scenario(self.params["scenario"])
+        self.team = build_team(self.scenario)
+        self.steps = steps(self.scenario, self.params["duration"])
+        self.lock = Lockstep(self.node, self.params["step_timeout"], self.params["callback_delay_max"])
+
+
 def make_node(name: str, args=None) -> Node:
     """Init rclpy (with the process's --ros-args) and create the node; every parameter of the params file is
     declared so that ``read_parameters`` can check them."""
@@ -136,6 +154,20 @@ class Lockstep:
 
     def spin_some(self) -> None:
         self.executor.spin_once(timeout_sec=0.0)
+
+
+def subscribe_states(lock: "Lockstep", robots) -> None:
+    """Subscribe to every robot's /mmK/sim_state (controller, stability monitor)."""
+    for r in robots:
+        lock.subscribe(f"/{r.name}/sim_state")
+
+
+def take_states(lock: "Lockstep", robots, n: int) -> list:
+    """Every robot's RobotState of step n (waits for them)."""
+    from ..team.exchange import RobotState
+
+    return [RobotState.from_vector(lock.take(f"/{r.name}/sim_state", n), r.q.size, r.mm.n_eta, r.u.size)
+            for r in robots]
 
 
 class ArrayPublisher:

@@ -10,33 +10,25 @@ from __future__ import annotations
 import json
 from pathlib import Path
 
-from ..graph import EFFORT_LABEL, steps
-from ..scenario import load_scenario
-from ..team.assembly import build_team
-from ..team.exchange import RobotState, effort_vector
-from .common import (ArrayPublisher, Lockstep, ParameterError, linger, make_node, read_parameters, run_node,
+from ..graph import EFFORT_LABEL
+from ..team.exchange import effort_vector
+from .common import (ArrayPublisher, NodeStart, ParameterError, linger, run_node, subscribe_states, take_states,
                      wait_for_subscribers)
 
 
 def main(args=None) -> None:
-    node = make_node("controller", args)
-    p = read_parameters(node, {})
-    sc = load_scenario(p["scenario"])
-    team = build_team(sc)
+    boot = NodeStart("controller", None, args)
+    node, p, sc, team, st, lock = boot.node, boot.params, boot.scenario, boot.team, boot.steps, boot.lock
     ctrl = team.controller
     if ctrl is None:
         raise ParameterError(f"{node.get_fully_qualified_name()}: parameter 'scenario': {sc.source} has no carry "
                              "task (its robots hold their own control)")
     robots = team.robots
-    st = steps(sc, p["duration"])
-    lock = Lockstep(node, p["step_timeout"], p["callback_delay_max"])
-    for r in robots:
-        lock.subscribe(f"/{r.name}/sim_state")
+    subscribe_states(lock, robots)
     efforts = [ArrayPublisher(node, f"/{r.name}/effort_command", EFFORT_LABEL) for r in robots]
     wait_for_subscribers(lock, efforts, [1] * len(efforts))
-    sizes = [(r.q.size, r.mm.n_eta, r.u.size) for r in robots]
     for n in st.control_steps():
-        states = [RobotState.from_vector(lock.take(f"/{r.name}/sim_state", n), *size) for r, size in zip(robots, sizes)]
+        states = take_states(lock, robots, n)
         us = ctrl(n * st.h, [(s.q, s.eta, s.eta_dot, s.load) for s in states])
         for pub, u in zip(efforts, us):
             pub.publish(effort_vector(n, u))

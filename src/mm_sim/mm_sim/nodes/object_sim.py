@@ -15,25 +15,19 @@ from pathlib import Path
 import numpy as np
 from rosgraph_msgs.msg import Clock
 
-from ..graph import LOAD_LABEL, steps
-from ..scenario import load_scenario
-from ..team.assembly import build_team
+from ..graph import LOAD_LABEL
 from ..team.exchange import RobotExchange
 from ..team_runner import (desired_object_pose, marker_geometry, object_messages, object_sample, topic_types,
                            tracking_error)
-from .common import (LOCKSTEP_QOS, ArrayPublisher, DictPublisher, Lockstep, linger, make_node, percentiles,
-                     read_parameters, run_node, wait_for_subscribers)
+from .common import (LOCKSTEP_QOS, ArrayPublisher, DictPublisher, NodeStart, linger, percentiles, run_node,
+                     wait_for_subscribers)
 
 
 def main(args=None) -> None:
-    node = make_node("object_sim", args)
-    p = read_parameters(node, {})
-    sc = load_scenario(p["scenario"])
-    team = build_team(sc)
+    boot = NodeStart("object_sim", None, args)
+    node, p, sc, team, st, lock = boot.node, boot.params, boot.scenario, boot.team, boot.steps, boot.lock
     side = team.object
     names = [r.name for r in team.robots]
-    st = steps(sc, p["duration"])
-    lock = Lockstep(node, p["step_timeout"], p["callback_delay_max"])
     for name in names:
         lock.subscribe(f"/{name}/exchange")
     loads = [ArrayPublisher(node, f"/{name}/grasp_load", LOAD_LABEL) for name in names]

@@ -13,29 +13,23 @@ from pathlib import Path
 
 import numpy as np
 
-from ..graph import EXCHANGE_LABEL, STATE_LABEL, steps
-from ..scenario import load_scenario
-from ..team.assembly import build_team
+from ..graph import EXCHANGE_LABEL, STATE_LABEL
 from ..team.exchange import GraspLoad, RobotState
 from ..team_runner import robot_messages, topic_types
-from .common import (ArrayPublisher, DictPublisher, Lockstep, ParameterError, linger, make_node, percentiles,
-                     read_parameters, run_node, wait_for_subscribers)
+from .common import (ArrayPublisher, DictPublisher, NodeStart, ParameterError, linger, percentiles, run_node,
+                     wait_for_subscribers)
 
 
 def main(args=None) -> None:
-    node = make_node("robot_sim", args)
-    p = read_parameters(node, {"robot": (str, None)})
-    sc = load_scenario(p["scenario"])
-    team = build_team(sc)
+    boot = NodeStart("robot_sim", {"robot": (str, None)}, args)
+    node, p, sc, team, st, lock = boot.node, boot.params, boot.scenario, boot.team, boot.steps, boot.lock
     names = [r.name for r in team.robots]
     if p["robot"] not in names:
         raise ParameterError(f"{node.get_fully_qualified_name()}: parameter 'robot': {p['robot']!r} is not a robot "
                              f"of {sc.source} ({', '.join(names)})")
     r = team.robots[names.index(p["robot"])]
-    st = steps(sc, p["duration"])
     ns = f"/{r.name}"
     driven = team.controller is not None
-    lock = Lockstep(node, p["step_timeout"], p["callback_delay_max"])
     if driven:
         lock.subscribe(f"{ns}/effort_command")
     lock.subscribe(f"{ns}/grasp_load")

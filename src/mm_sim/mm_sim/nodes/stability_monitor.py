@@ -16,24 +16,15 @@ from pathlib import Path
 
 from mm_controller.stability import Thresholds
 
-from ..graph import steps
-from ..scenario import load_scenario
-from ..team.assembly import build_team
-from ..team.exchange import RobotState
 from ..team_runner import Monitor, stability_messages, topic_types
-from .common import DictPublisher, Lockstep, linger, make_node, read_parameters, run_node, wait_for_subscribers
+from .common import DictPublisher, NodeStart, linger, run_node, subscribe_states, take_states, wait_for_subscribers
 
 
 def main(args=None) -> None:
-    node = make_node("stability_monitor", args)
-    p = read_parameters(node, {})
-    sc = load_scenario(p["scenario"])
-    team = build_team(sc)
+    boot = NodeStart("stability_monitor", None, args)
+    node, p, sc, team, st, lock = boot.node, boot.params, boot.scenario, boot.team, boot.steps, boot.lock
     robots = team.robots
-    st = steps(sc, p["duration"])
-    lock = Lockstep(node, p["step_timeout"], p["callback_delay_max"])
-    for r in robots:
-        lock.subscribe(f"/{r.name}/sim_state")
+    subscribe_states(lock, robots)
     types = dict(topic_types([r.name for r in robots]))
     user = {t: DictPublisher(node, t, k) for t, k in types.items() if t.endswith("/stability") or t == "/diagnostics"}
     if p["recording"]:
@@ -45,12 +36,10 @@ def main(args=None) -> None:
             user[topic].publish(msg)
 
     publish(0)
-    sizes = [(r.q.size, r.mm.n_eta, r.u.size) for r in robots]
     for n in st.control_steps(include_end=True):
         if n == 0:
             continue
-        for r, size in zip(robots, sizes):
-            s = RobotState.from_vector(lock.take(f"/{r.name}/sim_state", n), *size)
+        for r, s in zip(robots, take_states(lock, robots, n)):
             r.q, r.eta, r.eta_dot, r.u, r.load, r.n = s.q, s.eta, s.eta_dot, s.u, s.load, n
         monitor.update()
         if n % st.every == 0:
