@@ -181,7 +181,7 @@ def test_launcher_names_the_failed_node_and_stops_the_rest(tmp_path, capsys):
     assert res.code == 1
     line = next(ln for ln in out.splitlines() if ln.startswith("mm launch: node "))
     assert "/mm2/robot_sim" in line and "parameter 'bogus': unknown" in line, out
-    ps = subprocess.run(["ps", "-eo", "args"], capture_output=True, text=True).stdout
+    ps = subprocess.run(["ps", "-ww", "-eo", "args"], capture_output=True, text=True).stdout
     assert str(tmp_path / "run") not in ps   # no node of this run is left
 
 
@@ -201,7 +201,7 @@ def test_ctrl_c_stops_every_node(tmp_path):
     out, _ = proc.communicate(timeout=60)
     assert proc.returncode == 130, out
     assert "interrupted" in out
-    ps = subprocess.run(["ps", "-eo", "args"], capture_output=True, text=True).stdout
+    ps = subprocess.run(["ps", "-ww", "-eo", "args"], capture_output=True, text=True).stdout
     assert str(run) not in ps
 
 

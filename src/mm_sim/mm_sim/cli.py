@@ -2,6 +2,9 @@
 
 ``mm sim SCENARIO [--duration S] [--record DIR] [--plot DIR] [--coupling cosim|monolithic|bare]``
 ``mm launch SCENARIO [--duration S] [--record DIR] [--run-dir DIR]`` (the node graph, separate processes)
+``mm bag info DIR`` · ``mm bag recover DIR [--output OUT]`` · ``mm bag export DIR --topic T --csv F`` ·
+``mm bag play DIR [--rate R]``
+``mm topic list`` · ``mm topic echo T [--count N]`` · ``mm topic hz T [--window N] [--count K]``
 ``mm object modes OBJECT.yaml [--free | --clamp REGION] [-n N]``
 
 Bad input is reported as ``mm: error: FILE: KEY: reason`` on one line, exit status 2.
@@ -49,6 +52,42 @@ def _cmd_launch(args: argparse.Namespace) -> int:
     return launch(args.scenario, args.duration or 0.0, args.record, args.run_dir).code
 
 
+def _cmd_bag(args: argparse.Namespace) -> int:
+    from .bag.reader import BagError, bag_info, export_csv, recover
+
+    try:
+        if args.bag_command == "info":
+            for line in bag_info(args.bag).lines():
+                print(line)
+        elif args.bag_command == "recover":
+            out = args.output or Path(str(args.bag).rstrip("/") + "_recovered")
+            if out.exists():
+                raise ConfigError(str(out), "--output", "exists (nothing is overwritten)")
+            chunks, n = recover(args.bag, out)
+            print(f"recovered {n} messages from {chunks} complete chunks of {args.bag} into {out}")
+        elif args.bag_command == "export":
+            n = export_csv(args.bag, args.topic, args.csv)
+            print(f"wrote {n} rows of {args.topic} to {args.csv}")
+        else:
+            from .nodes.tools import bag_play
+
+            return bag_play(args.bag, args.rate, args.wait)
+    except BagError as err:
+        print(f"mm: error: {err}", file=sys.stderr)
+        return 2
+    return 0
+
+
+def _cmd_topic(args: argparse.Namespace) -> int:
+    from .nodes import tools
+
+    if args.topic_command == "list":
+        return tools.topic_list(args.wait)
+    if args.topic_command == "echo":
+        return tools.topic_echo(args.topic, args.count, args.wait)
+    return tools.topic_hz(args.topic, args.window, args.count, args.wait)
+
+
 def _cmd_object_modes(args: argparse.Namespace) -> int:
     from mm_object_fem.model import load_object
     from mm_object_fem.modes import natural_modes
@@ -91,6 +130,34 @@ def build_parser() -> argparse.ArgumentParser:
     lau.add_argument("--run-dir", type=Path, default=None,
                      help="params files, logs and result files (default: a new temporary directory)")
     lau.set_defaults(func=_cmd_launch)
+    bag = sub.add_parser("bag", help="rosbag2 (MCAP) bags: info, recover, export, play")
+    bag_sub = bag.add_subparsers(dest="bag_command", required=True, parser_class=_Parser)
+    b = bag_sub.add_parser("info", help="topics, types, counts, duration of a complete bag")
+    b.add_argument("bag", type=Path)
+    b = bag_sub.add_parser("recover", help="a new bag from every complete chunk of a damaged one")
+    b.add_argument("bag", type=Path)
+    b.add_argument("--output", type=Path, default=None, help="the recovered bag (default: BAG_recovered)")
+    b = bag_sub.add_parser("export", help="one topic as CSV (fields flattened)")
+    b.add_argument("bag", type=Path)
+    b.add_argument("--topic", required=True)
+    b.add_argument("--csv", type=Path, required=True)
+    b = bag_sub.add_parser("play", help="republish a bag with /clock at its recorded times")
+    b.add_argument("bag", type=Path)
+    b.add_argument("--rate", type=float, default=1.0, help="speed factor (default 1)")
+    b.add_argument("--wait", type=float, default=1.0, help="s to let subscribers match first (default 1)")
+    bag.set_defaults(func=_cmd_bag)
+    top = sub.add_parser("topic", help="live topics: list, echo, hz")
+    top_sub = top.add_subparsers(dest="topic_command", required=True, parser_class=_Parser)
+    t = top_sub.add_parser("list", help="topics and types seen in this ROS_DOMAIN_ID")
+    t.add_argument("--wait", type=float, default=1.5, help="s of discovery (default 1.5)")
+    for name, text in (("echo", "print messages as YAML"), ("hz", "message rate (wall clock and sim time)")):
+        t = top_sub.add_parser(name, help=text)
+        t.add_argument("topic")
+        t.add_argument("--count", type=int, default=0, help="stop after this many messages / reports (0: never)")
+        t.add_argument("--wait", type=float, default=5.0, help="s to wait for the topic (default 5)")
+        if name == "hz":
+            t.add_argument("--window", type=int, default=100, help="messages averaged (default 100)")
+    top.set_defaults(func=_cmd_topic)
     obj = sub.add_parser("object", help="deformable-object tools")
     obj_sub = obj.add_subparsers(dest="object_command", required=True, parser_class=_Parser)
     modes = obj_sub.add_parser("modes", help="natural frequencies of an object file")

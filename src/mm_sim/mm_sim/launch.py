@@ -61,6 +61,13 @@ def write_params(spec: NodeSpec, scenario: Path, common: dict, out: Path) -> Pat
     return path
 
 
+def _die_with_launcher() -> None:
+    """In the child before exec: SIGTERM when the launcher dies (even by SIGKILL), so no node outlives it."""
+    import ctypes
+
+    ctypes.CDLL("libc.so.6", use_errno=True).prctl(1, signal.SIGTERM)   # PR_SET_PDEATHSIG
+
+
 def _stop(procs: dict, skip=()) -> None:
     live = {k: p for k, p in procs.items() if p.poll() is None and k not in skip}
     for p in live.values():
@@ -127,7 +134,8 @@ def launch(scenario_path: Path | str, duration: float = 0.0, record: Path | None
             cmd = [_executable(spec.exe), "--ros-args", "--params-file", str(pfile),
                    "-r", f"__ns:={spec.namespace}", "-r", f"__node:={spec.name}"]
             with open(log, "w") as fh:
-                procs[spec.fqn] = subprocess.Popen(cmd, stdout=fh, stderr=subprocess.STDOUT, env=env)
+                procs[spec.fqn] = subprocess.Popen(cmd, stdout=fh, stderr=subprocess.STDOUT, env=env,
+                                                   preexec_fn=_die_with_launcher)
         say(f"mm launch: {len(nodes)} nodes ({', '.join(n.fqn for n in nodes)}); logs in {run_dir / 'logs'}")
         simulating = [n.fqn for n in nodes if n.exe != "recorder"]
         while True:

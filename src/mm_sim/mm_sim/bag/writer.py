@@ -468,7 +468,7 @@ class BagWriter:
     """
 
     def __init__(self, directory: str | os.PathLike[str], *, chunk_size: int = 262144,
-                 compression: str | None = "zstd") -> None:
+                 compression: str | None = "zstd", flush_chunks: bool = False) -> None:
         path = Path(directory)
         if path.exists() or path.is_symlink():
             if not path.is_dir():
@@ -487,6 +487,8 @@ class BagWriter:
         self._mcap_path = path / self._file_name
         self._closed = True  # until the MCAP file is started
         self._fh = open(self._mcap_path, "xb", buffering=1 << 20)  # noqa: SIM115
+        # flush_chunks: every finished chunk goes to the OS at once (a killed writer loses only the open chunk)
+        self._flush_chunks = flush_chunks
         try:
             self._mcap = _McapWriter(self._fh, chunk_size=chunk_size, compression=_COMPRESSION[key])
             self._mcap.start(profile="ros2", library=_LIBRARY)
@@ -691,6 +693,8 @@ class BagWriter:
             self._t_max = stamp
         self._add_message(entry.channel_id, stamp, data, stamp)
         entry.count += 1
+        if self._flush_chunks:
+            self._fh.flush()   # a no-op unless the message completed a chunk
 
     def _not_writable(self, topic: str) -> ValueError:
         if self._closed:

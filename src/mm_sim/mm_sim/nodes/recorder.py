@@ -40,7 +40,7 @@ def main(args=None) -> None:
             raise ParameterError(f"{where}: parameter 'topics': expected '/name:pkg/msg/Type,…', got {p['topics']!r}")
     else:
         wanted = topic_types([e.name for e in sc.robots]) + [("/clock", "rosgraph_msgs/msg/Clock")]
-    writer = BagWriter(p["output"], chunk_size=64 * 1024)
+    writer = BagWriter(p["output"], chunk_size=64 * 1024, flush_chunks=True)
     clock_ns = [0]
     stop = [False]
 

@@ -1,0 +1,191 @@
+"""Recording you can trust and the tools around it (issue 7): recovery after SIGKILL, info / export /
+play / topic echo / hz without ros2cli, one-line errors for damaged bags."""
+
+from __future__ import annotations
+
+import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from conftest import CONFIG
+
+BEAM = CONFIG / "scenarios" / "two_mm_beam.yaml"
+BIN = Path(sys.executable).parent
+MM = str(BIN / "mm")
+
+
+@pytest.fixture(scope="module", autouse=True)
+def ros_env(tmp_path_factory):
+    worker = os.environ.get("PYTEST_XDIST_WORKER", "gw0")
+    idx = int(worker[2:]) if worker[2:].isdigit() else 0
+    saved = {k: os.environ.get(k) for k in ("ROS_DOMAIN_ID", "ROS_AUTOMATIC_DISCOVERY_RANGE", "ROS_LOG_DIR")}
+    os.environ["ROS_DOMAIN_ID"] = str(100 - ((os.getpid() // 4) % 20) * 4 - idx % 4)
+    os.environ["ROS_AUTOMATIC_DISCOVERY_RANGE"] = "LOCALHOST"
+    os.environ["ROS_LOG_DIR"] = str(tmp_path_factory.mktemp("roslog"))
+    yield
+    for k, v in saved.items():
+        if v is None:
+            os.environ.pop(k, None)
+        else:
+            os.environ[k] = v
+
+
+@pytest.fixture(scope="module")
+def bag(tmp_path_factory):
+    """A 0.6 s graph recording of two_mm_beam."""
+    base = tmp_path_factory.mktemp("rec")
+    res = subprocess.run([MM, "launch", str(BEAM), "--duration", "0.6", "--record", str(base / "bag"),
+                          "--run-dir", str(base / "run")], capture_output=True, text=True, timeout=600)
+    assert res.returncode == 0, res.stdout + res.stderr
+    return base / "bag"
+
+
+def _stamps(reader, conn) -> list[int]:
+    out = []
+    for c, _, raw in reader.messages(connections=[conn]):
+        msg = reader.deserialize(raw, c.msgtype)
+        out.append(msg.header.stamp.sec * 10**9 + msg.header.stamp.nanosec)
+    return out
+
+
+def test_bag_reads_message_by_message_with_rosbags_and_mcap_ros2(bag):
+    from mcap.reader import make_reader
+    from mcap_ros2.decoder import DecoderFactory
+    from rosbags.highlevel import AnyReader
+
+    with AnyReader([bag]) as reader:
+        counts = {c.topic: c.msgcount for c in reader.connections}
+        n_rosbags = sum(1 for _ in reader.messages())
+    with open(next(bag.glob("*.mcap")), "rb") as fh:
+        n_mcap = {}
+        for _, channel, _, decoded in make_reader(fh, decoder_factories=[DecoderFactory()]).iter_decoded_messages():
+            n_mcap[channel.topic] = n_mcap.get(channel.topic, 0) + 1
+    assert n_mcap == counts and n_rosbags == sum(counts.values())
+    assert counts["/clock"] == 120 and counts["/mm1/odom"] == 61   # every step, every publish instant
+
+
+def test_info_and_csv_export(bag, tmp_path):
+    res = subprocess.run([MM, "bag", "info", str(bag)], capture_output=True, text=True)
+    assert res.returncode == 0 and "/object/pose" in res.stdout and "geometry_msgs/msg/PoseStamped" in res.stdout
+    assert "duration: 0.600 s" in res.stdout, res.stdout
+    csv = tmp_path / "odom.csv"
+    res = subprocess.run([MM, "bag", "export", str(bag), "--topic", "/mm1/odom", "--csv", str(csv)],
+                         capture_output=True, text=True)
+    assert res.returncode == 0, res.stderr
+    import csv as csvmod
+    rows = list(csvmod.DictReader(open(csv)))
+    assert len(rows) == 61 and rows[0]["child_frame_id"] == "mm1/base_link"
+    assert float(rows[-1]["log_time_s"]) == pytest.approx(0.6) and float(rows[0]["pose.pose.position.y"]) != 0.0
+
+
+def test_recorder_killed_mid_carry_is_recovered(tmp_path):
+    """SIGKILL to the recorder of a running carry: the launcher reports it; ``mm bag recover`` writes a bag
+    that rosbags reads, and every stamped topic in it is a gap-free prefix of the run (every 10 ms from 0):
+    nothing inside the completed chunks is lost, and at most the chunk being written is."""
+    from rosbags.highlevel import AnyReader
+
+    run, out = tmp_path / "run", tmp_path / "bag"
+    proc = subprocess.Popen([MM, "launch", str(BEAM), "--duration", "10", "--record", str(out), "--run-dir", str(run)],
+                            stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+    mcap = out / "bag_0.mcap"
+    deadline = time.monotonic() + 180
+    while time.monotonic() < deadline and not (mcap.exists() and mcap.stat().st_size > 300_000):
+        time.sleep(0.2)
+    assert mcap.exists() and mcap.stat().st_size > 300_000
+    pid = next(int(line.split()[0]) for line in subprocess.run(["ps", "-ww", "-eo", "pid,args"], capture_output=True,
+               text=True).stdout.splitlines() if "/recorder --ros-args" in line and str(run) in line)
+    os.kill(pid, signal.SIGKILL)
+    text, _ = proc.communicate(timeout=120)
+    assert proc.returncode == 1 and "/recorder failed" in text, text
+    bad = subprocess.run([MM, "bag", "info", str(out)], capture_output=True, text=True)
+    assert bad.returncode == 2 and len(bad.stderr.strip().splitlines()) == 1 and "truncated" in bad.stderr
+    res = subprocess.run([MM, "bag", "recover", str(out)], capture_output=True, text=True)
+    assert res.returncode == 0, res.stderr
+    fixed = tmp_path / "bag_recovered"
+    size = mcap.stat().st_size
+    with AnyReader([fixed]) as reader:
+        conns = {c.topic: c for c in reader.connections}
+        for topic in ("/mm1/odom", "/mm2/joint_states", "/object/pose", "/diagnostics"):
+            st = _stamps(reader, conns[topic])
+            assert st == [10_000_000 * k for k in range(len(st))], topic   # a gap-free prefix
+            assert len(st) > 10
+        total = sum(c.msgcount for c in reader.connections)
+    per_kb = total / (fixed / "bag_recovered_0.mcap").stat().st_size * 1e3
+    lost_kb = (size - (fixed / "bag_recovered_0.mcap").stat().st_size) / 1e3
+    assert lost_kb < 2 * 64 + 20, (lost_kb, per_kb)   # at most the chunk in the writer (+ index overhead)
+
+
+def test_damaged_bags_give_one_line_errors(bag, tmp_path):
+    data = next(bag.glob("*.mcap")).read_bytes()
+    cases = {"truncated": data[: len(data) // 2], "corrupt": data[:8] + bytes(len(data) - 8), "not_mcap": b"hello"}
+    for name, content in cases.items():
+        d = tmp_path / name
+        d.mkdir()
+        (d / f"{name}_0.mcap").write_bytes(content)
+        for cmd in (["info"], ["play", "--wait", "0"], ["recover", "--output", str(tmp_path / f"{name}_out")]):
+            res = subprocess.run([MM, "bag", cmd[0], str(d), *cmd[1:]], capture_output=True, text=True, timeout=60)
+            if name == "truncated" and cmd[0] == "recover":
+                assert res.returncode == 0, res.stderr   # recovering a truncated bag is its job
+                continue
+            lines = res.stderr.strip().splitlines()
+            assert res.returncode == 2 and len(lines) == 1 and lines[0].startswith("mm: error: "), (name, cmd, res.stderr)
+
+
+def test_play_republishes_the_same_messages_at_their_times(bag, tmp_path):
+    """``mm bag play --rate 0.5``: a raw subscriber gets every message of two topics with the same bytes, its
+    arrival times follow the recorded times / rate; ``mm topic hz`` sees 100 Hz of sim time and
+    ``mm topic echo`` prints the poses."""
+    from rosbags.highlevel import AnyReader
+
+    script = tmp_path / "sub.py"
+    script.write_text(f'''
+import sys, time, pickle, rclpy
+from rclpy.node import Node
+from nav_msgs.msg import Odometry
+from geometry_msgs.msg import PoseStamped
+from mm_sim.nodes.common import LOCKSTEP_QOS
+rclpy.init()
+node = Node("probe")
+got = {{"/mm1/odom": [], "/object/pose": []}}
+for topic, cls in (("/mm1/odom", Odometry), ("/object/pose", PoseStamped)):
+    node.create_subscription(cls, topic, lambda d, topic=topic: got[topic].append((time.monotonic(), bytes(d))),
+                             LOCKSTEP_QOS, raw=True)
+end = time.monotonic() + float(sys.argv[1])
+while time.monotonic() < end and len(got["/mm1/odom"]) < 61:
+    rclpy.spin_once(node, timeout_sec=0.05)
+end = time.monotonic() + 1.0
+while time.monotonic() < end:
+    rclpy.spin_once(node, timeout_sec=0.05)
+pickle.dump(got, open(sys.argv[2], "wb"))
+''')
+    sub = subprocess.Popen([sys.executable, str(script), "60", str(tmp_path / "got.pkl")])
+    hz = subprocess.Popen([MM, "topic", "hz", "/mm1/odom", "--count", "1", "--wait", "30"], stdout=subprocess.PIPE,
+                          text=True)
+    echo = subprocess.Popen([MM, "topic", "echo", "/object/pose", "--count", "2", "--wait", "30"],
+                            stdout=subprocess.PIPE, text=True)
+    time.sleep(3.0)   # the probes are up
+    play = subprocess.run([MM, "bag", "play", str(bag), "--rate", "0.5", "--wait", "2"], capture_output=True,
+                          text=True, timeout=120)
+    assert play.returncode == 0, play.stderr
+    sub.wait(timeout=120)
+    hz_out, _ = hz.communicate(timeout=60)
+    echo_out, _ = echo.communicate(timeout=60)
+    import pickle
+    got = pickle.load(open(tmp_path / "got.pkl", "rb"))
+    with AnyReader([bag]) as reader:
+        for topic in got:
+            conn = next(c for c in reader.connections if c.topic == topic)
+            recorded = [(t, raw) for _, t, raw in reader.messages(connections=[conn])]
+            assert [raw for _, raw in got[topic]] == [raw for _, raw in recorded], topic
+            arrive = np.array([a for a, _ in got[topic]])
+            want = np.array([t for t, _ in recorded]) * 1e-9 / 0.5
+            err = (arrive - want) - np.median(arrive - want)    # timing relative to the replay's start
+            assert np.median(np.abs(err)) < 0.005 and np.percentile(np.abs(err), 90) < 0.02, np.abs(err).max()
+    assert "Hz sim time" in hz_out and "100.00 Hz sim time" in hz_out, hz_out
+    assert echo_out.count("---") == 2 and "position:" in echo_out
