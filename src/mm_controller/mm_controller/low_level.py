@@ -93,3 +93,48 @@ class ArmHold:
         u[self.arm_u0:] = (G - J.T @ self.load + self.kp * (self.q_ref(t) - q[mm.seed_arm0:])
                            - self.kd * eta[mm.eta_arm0:])
         return u
+
+
+class BrakeToStop:
+    """Safe stop after the team controller is lost (robot-local: needs no message from anyone).
+
+    From the fault time t_f every mobility speed ξ_i follows s(t) ξ_i(t_f) with the common time scale
+    s(t) = max(0, 1 − (t − t_f)/T) — every robot holding the object uses the same T (the task's maximum
+    speed over the braking deceleration), so the team decelerates as one formation, each base along its own
+    path and all at rest at t_f + T; a robot's deceleration is ξ(t_f)/T.  Steering angles and arm joints hold
+    their values at t_f.  Computed torque in the reduced coordinates (eq. 20) with the measured grasp load:
+
+        η̇_des = [ṡ ξ_f + k_v (s ξ_f − ξ);  k_p (φ_f − φ) − k_d φ̇;  k_p (q_f − q_arm) − k_d q̇_arm],
+        Γ = Q η̇_des + f + g − Jᵀ W,     u = B⁺ Γ  (B: eq. 20's input map, least squares).
+
+    Parameters: mm; t_f [s] and the state (q_f, η_f) at the fault; T [s]; gains [1/s, 1/s², 1/s].
+    """
+
+    def __init__(self, mm, t_f: float, q_f: np.ndarray, eta_f: np.ndarray, stop_time: float,
+                 k_v: float = 5.0, kp: float = 100.0, kd: float = 20.0) -> None:
+        self.mm, self.t_f, self.T = mm, float(t_f), float(stop_time)
+        self.xi_f = np.array(eta_f[:mm.n_mobility], float)
+        self.q_f = np.array(q_f, float)
+        self.k_v, self.kp, self.kd = k_v, kp, kd
+
+    def scale(self, t: float) -> tuple[float, float]:
+        """(s, ṡ) of the common braking profile at t."""
+        x = (t - self.t_f) / self.T
+        return (max(0.0, 1.0 - x), -1.0 / self.T if x < 1.0 else 0.0)
+
+    def __call__(self, t: float, q: np.ndarray, eta: np.ndarray, load: np.ndarray) -> np.ndarray:
+        from mm_dynamics.dynamics import operational_space, reduced_input_matrix
+
+        mm = self.mm
+        osp = operational_space(mm, q, eta)
+        rd = osp.reduced
+        s, sd = self.scale(t)
+        ed = np.empty(mm.n_eta)
+        nm = mm.n_mobility
+        ed[:nm] = sd * self.xi_f + self.k_v * (s * self.xi_f - eta[:nm])
+        for j in range(mm.n_groups):
+            ie, iq = nm + j, 3 + j
+            ed[ie] = self.kp * (self.q_f[iq] - q[iq]) - self.kd * eta[ie]
+        ed[mm.eta_arm0:] = self.kp * (self.q_f[mm.seed_arm0:] - q[mm.seed_arm0:]) - self.kd * eta[mm.eta_arm0:]
+        gamma = rd.Q @ ed + rd.f + rd.g - osp.J.T @ np.asarray(load, float)
+        return np.linalg.lstsq(reduced_input_matrix(mm, rd.S), gamma, rcond=None)[0]

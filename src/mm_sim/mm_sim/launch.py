@@ -8,7 +8,8 @@ directory (``<run>/params/``), starts the recorder first (when recording) and th
 - at the end (every simulating node exited 0) stops the recorder and prints a summary: duration, real-time
   factor, minimum stability margins per robot, maximum object utilization, the bag;
 - if a node fails, names it with the last line of its stderr and stops the rest cleanly (SIGINT, then
-  SIGKILL after a grace period), exit status 1;
+  SIGKILL after a grace period), exit status 1 — except the controller: without it the robots brake to a
+  stop on their own (robot_sim's fault mode), so the run goes on to its end (exit status 1, with summary);
 - on Ctrl-C stops every node the same way, exit status 130.
 
 Nothing here imports rclpy: the launcher is plain subprocess management.
@@ -138,8 +139,17 @@ def launch(scenario_path: Path | str, duration: float = 0.0, record: Path | None
                                                    preexec_fn=_die_with_launcher)
         say(f"mm launch: {len(nodes)} nodes ({', '.join(n.fqn for n in nodes)}); logs in {run_dir / 'logs'}")
         simulating = [n.fqn for n in nodes if n.exe != "recorder"]
+        lost = set()   # a lost controller is not fatal: the robots brake to a stop and the run goes on
         while True:
-            failed = [(k, p.returncode) for k, p in procs.items() if p.poll() is not None and p.returncode != 0]
+            failed = [(k, p.returncode) for k, p in procs.items()
+                      if p.poll() is not None and p.returncode != 0 and k not in lost]
+            if failed and failed[0][0] == "/controller":
+                say(f"mm launch: node /controller failed (exit {failed[0][1]}): {_last_line(logs['/controller'])}; "
+                    "the robots brake to a stop (fault mode)")
+                lost.add("/controller")
+                simulating.remove("/controller")
+                code = 1
+                continue
             if failed:
                 name, rc = failed[0]
                 say(f"mm launch: node {name} failed (exit {rc}): {_last_line(logs[name])}")
@@ -149,7 +159,7 @@ def launch(scenario_path: Path | str, duration: float = 0.0, record: Path | None
                 break
             if all(procs[k].poll() == 0 for k in simulating):
                 _stop(procs)  # the recorder: SIGINT closes its bag
-                rec = [k for k in procs if k not in simulating]
+                rec = [k for k in procs if k not in simulating and k not in lost]
                 if rec and procs[rec[0]].returncode != 0:
                     say(f"mm launch: node {rec[0]} failed (exit {procs[rec[0]].returncode}): {_last_line(logs[rec[0]])}")
                     code = 1
@@ -161,7 +171,8 @@ def launch(scenario_path: Path | str, duration: float = 0.0, record: Path | None
         _shm_clean()
         code = 130
     wall = time.perf_counter() - start
-    lines = summary_lines(sc, run_dir, record, wall, duration) if code == 0 else []
+    complete = code == 0 or (code == 1 and lost and (run_dir / "object.json").exists())
+    lines = summary_lines(sc, run_dir, record, wall, duration) if complete else []
     for line in lines:
         say(line)
     return LaunchResult(code, run_dir, lines)
@@ -186,6 +197,12 @@ def summary_lines(sc: Scenario, run_dir: Path, record: Path | None, wall: float,
         bound = json.loads(ctrl.read_text())["bound"]
         lines.append("  distribution QP constraints that bound: "
                      + (", ".join(f"{g} (from t={t:.2f} s)" for g, t in bound.items()) or "none"))
+    for e in sc.robots:
+        rj = run_dir / f"{e.name}.json"
+        r = json.loads(rj.read_text()) if rj.exists() else {}
+        if r.get("fault_step") is not None:
+            lines.append(f"  {e.name}: controller lost at t={r['fault_step'] * st.h:.3f} s, braked to a stop "
+                         f"({r['rejected_commands']} commands rejected)")
     lines += [f"  event: {ev}" for ev in mon["events"]]
     if record is not None:
         lines.append(f"  bag: {record}")

@@ -3,12 +3,15 @@
 (``mm_controller.team_control.CarryController``: eq. 23, the distribution QP, eq. 21) and answers each robot's
 /mmK/effort_command.
 
-Parameters: those of ``common.COMMON``."""
+Parameters: those of ``common.COMMON`` and ``corrupt_from`` [s of sim time; 0: never]: from then on publish NaN
+efforts (fault injection for testing the robots' safe stop)."""
 
 from __future__ import annotations
 
 import json
 from pathlib import Path
+
+import numpy as np
 
 from ..graph import EFFORT_LABEL
 from ..team.exchange import effort_vector
@@ -17,7 +20,7 @@ from .common import (ArrayPublisher, NodeStart, ParameterError, linger, run_node
 
 
 def main(args=None) -> None:
-    boot = NodeStart("controller", None, args)
+    boot = NodeStart("controller", {"corrupt_from": (float, 0.0)}, args)
     node, p, sc, team, st, lock = boot.node, boot.params, boot.scenario, boot.team, boot.steps, boot.lock
     ctrl = team.controller
     if ctrl is None:
@@ -30,6 +33,8 @@ def main(args=None) -> None:
     for n in st.control_steps():
         states = take_states(lock, robots, n)
         us = ctrl(n * st.h, [(s.q, s.eta, s.eta_dot, s.load) for s in states])
+        if 0.0 < p["corrupt_from"] <= n * st.h:   # fault injection (testing): NaN efforts from then on
+            us = [np.full_like(u, np.nan) for u in us]
         for pub, u in zip(efforts, us):
             pub.publish(effort_vector(n, u))
     if p["run_dir"]:

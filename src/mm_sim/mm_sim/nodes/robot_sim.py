@@ -3,7 +3,15 @@
 macro step by macro step in lock-step (``mm_sim.graph``); publishes /mmK/odom, /mmK/joint_states and
 /mmK/grasp_wrench at the scenario's publish rate.
 
-Parameters: those of ``common.COMMON`` and ``robot`` (the robot's name in the scenario)."""
+Safety: the controller's efforts must arrive within ``command_timeout`` s of wall time (default 1); NaN, inf or
+wrong-length commands are rejected and counted.  Without a valid command the robot enters fault mode — the
+lock-step with the controller is suspended (what follows depends on when the timeout struck) — brakes to a stop
+with ``mm_controller.low_level.BrakeToStop`` (every robot on the same time scale: the task's speed over
+``brake_deceleration``, default 0.5 m/s²), publishes an ERROR status on /diagnostics and keeps stepping with
+the object.
+
+Parameters: those of ``common.COMMON``, ``robot`` (the robot's name in the scenario), ``command_timeout`` [s],
+``brake_deceleration`` [m/s²]."""
 
 from __future__ import annotations
 
@@ -13,15 +21,19 @@ from pathlib import Path
 
 import numpy as np
 
+from mm_controller.low_level import BrakeToStop
+
+from ..conversions import DIAGNOSTIC_ARRAY, msg_from_diagnostics
 from ..graph import EXCHANGE_LABEL, STATE_LABEL
 from ..team.exchange import GraspLoad, RobotState
 from ..team_runner import robot_messages, topic_types
-from .common import (ArrayPublisher, DictPublisher, NodeStart, ParameterError, linger, percentiles, run_node,
-                     wait_for_subscribers)
+from .common import (ArrayPublisher, DictPublisher, NodeStart, ParameterError, StepTimeout, linger, percentiles,
+                     run_node, wait_for_subscribers)
 
 
 def main(args=None) -> None:
-    boot = NodeStart("robot_sim", {"robot": (str, None)}, args)
+    boot = NodeStart("robot_sim", {"robot": (str, None), "command_timeout": (float, 1.0),
+                                   "brake_deceleration": (float, 0.5)}, args)
     node, p, sc, team, st, lock = boot.node, boot.params, boot.scenario, boot.team, boot.steps, boot.lock
     names = [r.name for r in team.robots]
     if p["robot"] not in names:
@@ -46,16 +58,61 @@ def main(args=None) -> None:
         for topic, msg in robot_messages(r, int(round(n * st.h * 1e9))):
             user[topic].publish(msg)
 
+    if p["brake_deceleration"] <= 0.0 or p["command_timeout"] <= 0.0:
+        raise ParameterError(f"{node.get_fully_qualified_name()}: parameter 'brake_deceleration' and "
+                             "'command_timeout': must be positive")
+    diagnostics = DictPublisher(node, "/diagnostics", DIAGNOSTIC_ARRAY)
+    brake, fault = None, {"step": None, "rejected": 0}
+    stop_time = max(sc.task.speed, 1e-3) / p["brake_deceleration"]   # the team's common braking time [s]
+
+    def command(n: int):
+        """The controller's efforts of step n, or None once command_timeout s of wall time passed without a
+        valid one (NaN, inf or a wrong length are rejected and counted)."""
+        topic = f"{ns}/effort_command"
+        deadline = time.monotonic() + p["command_timeout"]
+        while True:
+            box = lock.inbox[topic]
+            try:
+                lock.spin_until(lambda: n in box or time.monotonic() > deadline, f"{topic} of step {n}")
+            except StepTimeout:
+                return None
+            if n not in box:
+                return None
+            x = box.pop(n)
+            if x.size == r.u.size + 1 and np.all(np.isfinite(x)):
+                return x[1:]
+            fault["rejected"] += 1
+            node.get_logger().error(f"rejected {topic} of step {n}: {x.size - 1} values, finite: "
+                                    f"{bool(np.all(np.isfinite(x)))} (expected {r.u.size} finite efforts)")
+
+    def publish_fault(n: int) -> None:
+        diagnostics.publish(msg_from_diagnostics(int(round(n * st.h * 1e9)), [{
+            "level": 2, "name": f"{r.name}/safety", "hardware_id": r.name,
+            "message": f"controller lost at t={fault['step'] * st.h:.3f} s: braking to a stop within {stop_time:.2f} s",
+            "values": {"fault_step": str(fault["step"]), "rejected_commands": str(fault["rejected"])}}]))
+
     latency, effort_wait = np.zeros(st.n), []   # wall time [s] of the exchange round trip / the effort wait
     for n in range(st.n):
         if n % st.every == 0:
             publish_user(n)   # the state at t_n with the efforts held over the last step, as mm sim records it
+            if brake is not None:
+                publish_fault(n)
         if n % st.control_every == 0:
             state_pub.publish(RobotState(n, r.q, r.eta, r.eta_dot, r.u, r.load).to_vector())
-            if driven:
-                t0 = time.perf_counter()
-                r.u = lock.take(f"{ns}/effort_command", n)[1:]
-                effort_wait.append(time.perf_counter() - t0)
+        if driven and brake is None and n % st.control_every == 0:
+            t0 = time.perf_counter()
+            u = command(n)
+            effort_wait.append(time.perf_counter() - t0)
+            if u is None:   # fault mode: the lock-step with the controller is suspended from here on
+                fault["step"] = n
+                brake = BrakeToStop(r.mm, n * st.h, r.q, r.eta, stop_time)
+                node.get_logger().error(f"no valid effort command of step {n} within {p['command_timeout']:g} s: "
+                                        f"braking to a stop within {stop_time:.2f} s")
+                publish_fault(n)
+            else:
+                r.u = u
+        if brake is not None and n % st.control_every == 0:
+            r.u = brake(n * st.h, r.q, r.eta, r.load)
         exchange_pub.publish(r.exchange().to_vector())
         t0 = time.perf_counter()
         load = GraspLoad.from_vector(lock.take(f"{ns}/grasp_load", n)).wrench
@@ -70,8 +127,10 @@ def main(args=None) -> None:
         np.savez(out / f"{r.name}.npz", step=st.n, q=r.q, eta=r.eta, eta_dot=r.eta_dot, u=r.u, load=r.load)
         (out / f"{r.name}.json").write_text(json.dumps({"robot": r.name, "steps": st.n, "work": r.work,
                                                         "exchange_latency_ms": percentiles(latency),
-                                                        "effort_wait_ms": percentiles(effort_wait)}))
-    linger(node, [state_pub, exchange_pub, *user.values()])
+                                                        "effort_wait_ms": percentiles(effort_wait),
+                                                        "fault_step": fault["step"],
+                                                        "rejected_commands": fault["rejected"]}))
+    linger(node, [state_pub, exchange_pub, diagnostics, *user.values()])
 
 
 entry = run_node(main)
