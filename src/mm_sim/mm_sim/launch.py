@@ -94,9 +94,12 @@ def _shm_clean() -> None:
 
 
 def launch(scenario_path: Path | str, duration: float = 0.0, record: Path | None = None,
-           run_dir: Path | None = None, node_params: dict | None = None, quiet: bool = False) -> LaunchResult:
+           run_dir: Path | None = None, node_params: dict | None = None, quiet: bool = False,
+           node_wrap: dict | None = None, node_env: dict | None = None) -> LaunchResult:
     """Run the graph of ``scenario_path``; ``node_params`` maps a node's fully qualified name to extra
-    parameters (e.g. ``{"/mm1/robot_sim": {"callback_delay_max": 0.002}}``)."""
+    parameters (e.g. ``{"/mm1/robot_sim": {"callback_delay_max": 0.002}}``), ``node_wrap`` to a command
+    prefix (e.g. ``["ip", "netns", "exec", "hostA"]`` to run it in another network namespace) and
+    ``node_env`` to extra environment variables (e.g. ``ROS_STATIC_PEERS``)."""
     scenario_path = Path(scenario_path).resolve()
     sc = load_scenario(scenario_path)
     if sc.object is None:
@@ -132,10 +135,11 @@ def launch(scenario_path: Path | str, duration: float = 0.0, record: Path | None
             pfile = write_params(spec, scenario_path, params, run_dir / "params")
             log = run_dir / "logs" / f"{spec.fqn.strip('/').replace('/', '.')}.log"
             logs[spec.fqn] = log
-            cmd = [_executable(spec.exe), "--ros-args", "--params-file", str(pfile),
-                   "-r", f"__ns:={spec.namespace}", "-r", f"__node:={spec.name}"]
+            cmd = [*(node_wrap or {}).get(spec.fqn, []), _executable(spec.exe), "--ros-args", "--params-file",
+                   str(pfile), "-r", f"__ns:={spec.namespace}", "-r", f"__node:={spec.name}"]
             with open(log, "w") as fh:
-                procs[spec.fqn] = subprocess.Popen(cmd, stdout=fh, stderr=subprocess.STDOUT, env=env,
+                procs[spec.fqn] = subprocess.Popen(cmd, stdout=fh, stderr=subprocess.STDOUT,
+                                                   env={**env, **(node_env or {}).get(spec.fqn, {})},
                                                    preexec_fn=_die_with_launcher)
         say(f"mm launch: {len(nodes)} nodes ({', '.join(n.fqn for n in nodes)}); logs in {run_dir / 'logs'}")
         simulating = [n.fqn for n in nodes if n.exe != "recorder"]
