@@ -30,6 +30,7 @@ bench: $(STAMP)
 	$(PY) bench/bench_fem.py
 	$(PY) bench/bench_team.py
 	$(PY) bench/bench_graph.py
+	$(PY) bench/bench_recorder.py
 
 clean:
 	rm -rf out build install log

@@ -28,6 +28,10 @@ def two_hosts():
     a, b = f"mmA{tag}", f"mmB{tag}"
     k = int(tag[:2], 16) % 250 + 1
     ip_a, ip_b = f"10.23.{k}.1", f"10.23.{k}.2"
+    import shutil
+
+    if shutil.which("ip") is None:
+        pytest.skip("cannot create network namespaces here: no 'ip' command (iproute2)")
     made = _sh("ip", "netns", "add", a)
     if made.returncode != 0:
         pytest.skip(f"cannot create network namespaces here: {made.stderr.strip()}")

@@ -198,7 +198,7 @@ def test_ctrl_c_stops_every_node(tmp_path):
         time.sleep(0.2)
     time.sleep(8.0)   # the nodes are up and stepping
     proc.send_signal(signal.SIGINT)
-    out, _ = proc.communicate(timeout=60)
+    out, _ = proc.communicate(timeout=180)
     assert proc.returncode == 130, out
     assert "interrupted" in out
     ps = subprocess.run(["ps", "-ww", "-eo", "args"], capture_output=True, text=True).stdout

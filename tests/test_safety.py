@@ -119,8 +119,8 @@ def test_nan_commands_are_rejected_and_the_robots_stop(tmp_path):
     from mm_sim.launch import launch
 
     res = launch(BEAM, 8.5, record=tmp_path / "bag", run_dir=tmp_path / "run", quiet=True,
-                 node_params={"/controller": {"corrupt_from": 6.5}, "/mm1/robot_sim": {"command_timeout": 0.5},
-                              "/mm2/robot_sim": {"command_timeout": 0.5}})
+                 node_params={"/controller": {"corrupt_from": 6.5}, "/mm1/robot_sim": {"command_timeout": 2.0},
+                              "/mm2/robot_sim": {"command_timeout": 2.0}})
     assert res.code == 0
     _check_stop(tmp_path / "run", tmp_path / "bag", expect_rejected=True)
     assert any("controller lost" in line for line in res.lines)

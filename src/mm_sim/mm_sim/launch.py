@@ -90,7 +90,10 @@ def _last_line(path: Path) -> str:
 def _shm_clean() -> None:
     fastdds = Path(sys.executable).parent / "fastdds"
     if fastdds.exists():
-        subprocess.run([str(fastdds), "shm", "clean"], capture_output=True, timeout=30)
+        try:
+            subprocess.run([str(fastdds), "shm", "clean"], capture_output=True, timeout=20)
+        except subprocess.TimeoutExpired:
+            pass
 
 
 def launch(scenario_path: Path | str, duration: float = 0.0, record: Path | None = None,

@@ -3,7 +3,8 @@
 macro step by macro step in lock-step (``mm_sim.graph``); publishes /mmK/odom, /mmK/joint_states and
 /mmK/grasp_wrench at the scenario's publish rate.
 
-Safety: the controller's efforts must arrive within ``command_timeout`` s of wall time (default 1); NaN, inf or
+Safety: the controller's efforts must arrive within ``command_timeout`` s of wall time (default 3; the first
+one within ``step_timeout``, the controller's start-up); NaN, inf or
 wrong-length commands are rejected and counted.  Without a valid command the robot enters fault mode — the
 lock-step with the controller is suspended (what follows depends on when the timeout struck) — brakes to a stop
 with ``mm_controller.low_level.BrakeToStop`` (every robot on the same time scale: the task's speed over
@@ -32,7 +33,7 @@ from .common import (ArrayPublisher, DictPublisher, NodeStart, ParameterError, S
 
 
 def main(args=None) -> None:
-    boot = NodeStart("robot_sim", {"robot": (str, None), "command_timeout": (float, 1.0),
+    boot = NodeStart("robot_sim", {"robot": (str, None), "command_timeout": (float, 3.0),
                                    "brake_deceleration": (float, 0.5)}, args)
     node, p, sc, team, st, lock = boot.node, boot.params, boot.scenario, boot.team, boot.steps, boot.lock
     names = [r.name for r in team.robots]
@@ -69,7 +70,8 @@ def main(args=None) -> None:
         """The controller's efforts of step n, or None once command_timeout s of wall time passed without a
         valid one (NaN, inf or a wrong length are rejected and counted)."""
         topic = f"{ns}/effort_command"
-        deadline = time.monotonic() + p["command_timeout"]
+        # the first command may take the controller's start-up: it gets the start-up timeout
+        deadline = time.monotonic() + (p["step_timeout"] if n == 0 else p["command_timeout"])
         while True:
             box = lock.inbox[topic]
             try:
