@@ -124,3 +124,53 @@ def test_nan_commands_are_rejected_and_the_robots_stop(tmp_path):
     assert res.code == 0
     _check_stop(tmp_path / "run", tmp_path / "bag", expect_rejected=True)
     assert any("controller lost" in line for line in res.lines)
+
+
+def test_a_restarted_controller_resumes_the_carry(tmp_path):
+    """Kill the controller at carry speed; once the robots stand, start a new controller with ``resume``:
+    the robots leave fault mode, the carry goes on from where the team stopped (the path's rest re-timed
+    from rest), margins and utilization stay within limits."""
+    import yaml
+
+    run, bag = tmp_path / "run", tmp_path / "bag"
+    wait = tmp_path / "wait_clock.py"
+    wait.write_text('''
+import sys, rclpy
+from rclpy.node import Node
+from rosgraph_msgs.msg import Clock
+rclpy.init()
+node = Node("wait_clock")
+seen = [0.0]
+node.create_subscription(Clock, "/clock", lambda m: seen.__setitem__(0, m.clock.sec + 1e-9 * m.clock.nanosec), 10)
+while seen[0] < float(sys.argv[1]):
+    rclpy.spin_once(node, timeout_sec=0.1)
+''')
+    proc = subprocess.Popen([str(BIN / "mm"), "launch", str(BEAM), "--duration", "20", "--record", str(bag),
+                             "--run-dir", str(run)], stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+    subprocess.run([sys.executable, str(wait), "6.5"], timeout=300, check=True)
+    pid = next(int(line.split()[0]) for line in subprocess.run(["ps", "-ww", "-eo", "pid,args"], capture_output=True,
+               text=True).stdout.splitlines() if "/controller --ros-args" in line and str(run) in line)
+    os.kill(pid, signal.SIGKILL)
+    subprocess.run([sys.executable, str(wait), "7.3"], timeout=300, check=True)   # braked to rest by ≈ 7.1 s
+    params = run / "params" / "controller.yaml"
+    again = subprocess.run([str(BIN / "controller"), "--ros-args", "--params-file", str(params), "-p", "resume:=true"],
+                           capture_output=True, text=True, timeout=600)
+    out, _ = proc.communicate(timeout=600)
+    assert again.returncode == 0, again.stdout + again.stderr
+    robots = [json.loads((run / f"mm{k}.json").read_text()) for k in (1, 2)]
+    for r in robots:
+        assert r["fault_step"] is not None and r["resumed_step"] is not None, r
+        assert r["resumed_step"] * H > 7.3 - 1e-9
+    from rosbags.highlevel import AnyReader
+
+    t_res = max(r["resumed_step"] for r in robots) * H
+    with AnyReader([bag]) as reader:
+        conn = next(c for c in reader.connections if c.topic == "/object/pose")
+        poses = [(t * 1e-9, reader.deserialize(raw, c.msgtype).pose.position) for c, t, raw in
+                 reader.messages(connections=[conn])]
+    at = lambda time_s: min(poses, key=lambda x: abs(x[0] - time_s))[1]  # noqa: E731
+    p_stop, p_end = at(t_res), at(20.0)
+    moved = np.hypot(p_end.x - p_stop.x, p_end.y - p_stop.y)
+    assert moved > 0.3, moved          # the carry went on after the resume
+    a = _analyse(bag, 0.0, 1.0)
+    assert min(a["margin"]) >= 0.0 and max(a["util"]) <= 1.0

@@ -125,6 +125,15 @@ class CarryController:
         self.gravity = np.array([0.0, 0.0, -9.81])
         self.p_ref, self.R_ref = np.asarray(p_ref, float), np.asarray(R_ref, float)
 
+    def object_pose(self, states: list[tuple]) -> tuple[np.ndarray, np.ndarray]:
+        """The object frame's pose (p [m], R world ← object) implied by the robots' grasps (rigid grasp offsets,
+        the chordal mean of the grasp rotations) at their states (q, η, …)."""
+        ees = [ee_motion(r.mm, st[0], st[1]) for r, st in zip(self.robots, states)]
+        Ro = object_rotation(np.array([e.R for e in ees]), self.R_ref)
+        R = Ro @ self.task.R_o0
+        p = np.mean([e.p - R @ r.r_grasp for e, r in zip(ees, self.robots)], axis=0)
+        return p, R
+
     # -------------------------------------------------------------- per robot pieces
     def desired_grasp(self, r: RobotTaskFrame, t: float):
         """(p, R, v, w, a, al) of robot r's grasp at time t."""

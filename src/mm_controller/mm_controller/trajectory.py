@@ -15,6 +15,7 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
+import pinocchio as pin
 
 from mm_dynamics.geometry import cross3
 from mm_dynamics.dynamics import FrameMotion
@@ -170,3 +171,62 @@ class CarryTask:
         wxr = cross3(F.w, r)
         return FrameMotion(F.p + r + z * ez, F.R @ _rz(self.F0[2]).T @ self.R_o0, F.v + wxr + zd * ez, F.w,
                       F.a + cross3(F.al, r) + cross3(F.w, wxr) + zdd * ez, F.al)
+
+
+class ResumedCarry(CarryTask):
+    """A carry task resumed at ``t_r`` from rest at arc length ``s_r`` (after a safe stop): the rest of the
+    path on a new smooth trapezoid (quintic ramps of the task's ``ramp``, its speed or less if the rest is
+    short), then the set-down; lift and path as in ``task``.  Valid for a stop during the carry phase."""
+
+    def __init__(self, task: CarryTask, t_r: float, s_r: float, p_now: np.ndarray | None = None,
+                 R_now: np.ndarray | None = None) -> None:
+        self.__dict__.update(task.__dict__)
+        rest = max(self.path.length - s_r, 0.0)
+        self.t_r, self.s_r = float(t_r), float(s_r)
+        self.v_r = min(self.speed, rest / self.ramp) if rest > 0.0 else 0.0
+        self.T_r = rest / self.v_r + self.ramp if self.v_r > 0.0 else 0.0
+        self.t_down = self.t_r + self.T_r
+        self.end_time = self.t_down + self.lift_time
+        # where the object actually stands (p_now, R_now: the braked team is off the path's pose by a few mm
+        # and a fraction of a degree): that offset is blended out over the first ramp, so the desired motion
+        # starts at the actual pose (a step would make the stiff grasp ties fight)
+        self.dp, self.dth = np.zeros(3), np.zeros(3)
+        if p_now is not None:
+            m = CarryTask.object_motion(self, self.t_r)
+            self.dp = np.asarray(p_now, float) - m.p
+            self.dth = pin.log3(np.asarray(R_now, float) @ m.R.T)
+
+    def object_motion(self, t: float) -> FrameMotion:
+        """The task's motion plus the start offset, blended out with a quintic over ``ramp`` (small-angle for the
+        rotation's rates)."""
+        m = CarryTask.object_motion(self, t)
+        q, dq, ddq = quintic((t - self.t_r) / self.ramp)
+        b, bd, bdd = 1.0 - q, -dq / self.ramp, -ddq / self.ramp ** 2
+        return FrameMotion(m.p + b * self.dp, pin.exp3(b * self.dth) @ m.R, m.v + bd * self.dp,
+                           m.w + bd * self.dth, m.a + bdd * self.dp, m.al + bdd * self.dth)
+
+    def arc_length(self, t: float) -> tuple[float, float, float]:
+        tau = t - self.t_r
+        v, Ta, T = self.v_r, self.ramp, self.T_r
+        if tau <= 0.0 or v == 0.0:
+            return self.s_r, 0.0, 0.0
+        if tau >= T:
+            return self.path.length, 0.0, 0.0
+        if tau < Ta:
+            u = tau / Ta
+            q, dq, _ = quintic(u)
+            return self.s_r + v * Ta * (u ** 4 * (2.5 - 3 * u + u * u)), v * q, v * dq / Ta
+        if tau > T - Ta:
+            s_end, sd, sdd = self.arc_length(self.t_r + T - tau)
+            return self.path.length - (s_end - self.s_r), sd, -sdd
+        return self.s_r + v * Ta / 2.0 + v * (tau - Ta), v, 0.0
+
+    @staticmethod
+    def arc_length_at(task: CarryTask, point: np.ndarray) -> float:
+        """The path's arc length [m] nearest to a ground point (x, y) in world coordinates (where the
+        formation frame stands)."""
+        x0, y0, yaw0 = task.F0
+        local = _rz(yaw0).T @ np.array([point[0] - x0, point[1] - y0, 0.0])
+        path = task.path
+        d = (path.x - local[0]) ** 2 + (path.y - local[1]) ** 2
+        return float(path.s[int(np.argmin(d))])

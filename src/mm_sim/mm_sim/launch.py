@@ -129,8 +129,16 @@ def launch(scenario_path: Path | str, duration: float = 0.0, record: Path | None
     say = (lambda *a: None) if quiet else (lambda msg: print(msg, flush=True))
     code = 0
     start = time.perf_counter()
+    # SIGINT / SIGTERM set a flag the watch loop acts on; set explicitly, because a launcher started with
+    # SIGINT ignored (e.g. from a process that ignores it) would otherwise inherit that and never stop
+    signalled: list[int] = []
+    previous = {sig: signal.signal(sig, lambda signum, frame: signalled.append(signum))
+                for sig in (signal.SIGINT, signal.SIGTERM)}
+    lost: set = set()   # a lost controller is not fatal: the robots brake to a stop and the run goes on
     try:
         for spec in nodes:
+            if signalled:
+                raise KeyboardInterrupt
             params = dict(common)
             if spec.exe == "recorder":
                 params["output"] = str(record)
@@ -146,8 +154,9 @@ def launch(scenario_path: Path | str, duration: float = 0.0, record: Path | None
                                                    preexec_fn=_die_with_launcher)
         say(f"mm launch: {len(nodes)} nodes ({', '.join(n.fqn for n in nodes)}); logs in {run_dir / 'logs'}")
         simulating = [n.fqn for n in nodes if n.exe != "recorder"]
-        lost = set()   # a lost controller is not fatal: the robots brake to a stop and the run goes on
         while True:
+            if signalled:
+                raise KeyboardInterrupt
             failed = [(k, p.returncode) for k, p in procs.items()
                       if p.poll() is not None and p.returncode != 0 and k not in lost]
             if failed and failed[0][0] == "/controller":
@@ -177,6 +186,9 @@ def launch(scenario_path: Path | str, duration: float = 0.0, record: Path | None
         _stop(procs)
         _shm_clean()
         code = 130
+    finally:
+        for sig, handler in previous.items():
+            signal.signal(sig, handler)
     wall = time.perf_counter() - start
     complete = code == 0 or (code == 1 and lost and (run_dir / "object.json").exists())
     lines = summary_lines(sc, run_dir, record, wall, duration) if complete else []

@@ -3,8 +3,9 @@
 (``mm_controller.team_control.CarryController``: eq. 23, the distribution QP, eq. 21) and answers each robot's
 /mmK/effort_command.
 
-Parameters: those of ``common.COMMON`` and ``corrupt_from`` [s of sim time; 0: never]: from then on publish NaN
-efforts (fault injection for testing the robots' safe stop)."""
+Parameters: those of ``common.COMMON``, ``resume`` (join a running graph whose robots braked to a stop after
+the controller was lost: the carry goes on from where the team stands) and ``corrupt_from`` [s of sim time;
+0: never]: from then on publish NaN efforts (fault injection for testing the robots' safe stop)."""
 
 from __future__ import annotations
 
@@ -20,7 +21,7 @@ from .common import (ArrayPublisher, NodeStart, ParameterError, linger, run_node
 
 
 def main(args=None) -> None:
-    boot = NodeStart("controller", {"corrupt_from": (float, 0.0)}, args)
+    boot = NodeStart("controller", {"corrupt_from": (float, 0.0), "resume": (bool, False)}, args)
     node, p, sc, team, st, lock = boot.node, boot.params, boot.scenario, boot.team, boot.steps, boot.lock
     ctrl = team.controller
     if ctrl is None:
@@ -30,7 +31,12 @@ def main(args=None) -> None:
     subscribe_states(lock, robots)
     efforts = [ArrayPublisher(node, f"/{r.name}/effort_command", EFFORT_LABEL) for r in robots]
     wait_for_subscribers(lock, efforts, [1] * len(efforts))
+    first = 0
+    if p["resume"]:   # join a running graph whose robots stopped without a controller
+        first = _resume(lock, ctrl, robots, st)
     for n in st.control_steps():
+        if n < first:
+            continue
         states = take_states(lock, robots, n)
         us = ctrl(n * st.h, [(s.q, s.eta, s.eta_dot, s.load) for s in states])
         if 0.0 < p["corrupt_from"] <= n * st.h:   # fault injection (testing): NaN efforts from then on
@@ -40,6 +46,39 @@ def main(args=None) -> None:
     if p["run_dir"]:
         (Path(p["run_dir"]) / "controller.json").write_text(json.dumps({"bound": ctrl.bound}))
     linger(node, efforts)
+
+
+def _resume(lock, ctrl, robots, st) -> int:
+    """Wait for the robots' states, take the latest control step every robot has reported, place the team
+    on the path there (the formation point: the mean of the rear-axle midpoints) and re-time the rest of the
+    carry from rest (``ResumedCarry``).  Returns that step: the first one answered."""
+    import math
+    import time
+
+    import numpy as np
+
+    from mm_controller.trajectory import ResumedCarry
+
+    boxes = [lock.inbox[f"/{r.name}/sim_state"] for r in robots]
+    lock.spin_until(lambda: bool(set.intersection(*(set(b) for b in boxes))), "robot states to resume from")
+    end = time.monotonic() + 0.2   # take in the backlog for 0.2 s (the robots keep stepping meanwhile)
+    while time.monotonic() < end:
+        lock.executor.spin_once(timeout_sec=0.0)
+    n0 = max(set.intersection(*(set(b) for b in boxes)))
+    for b in boxes:
+        for k in [k for k in b if k < n0]:
+            del b[k]
+    axles = []
+    for rc, box in zip(ctrl.robots, boxes):
+        x = box[n0]
+        yaw = x[3]
+        axles.append((x[1] + math.cos(yaw) * rc.axle_in_v, x[2] + math.sin(yaw) * rc.axle_in_v))
+    s_r = ResumedCarry.arc_length_at(ctrl.task, np.mean(axles, axis=0))
+    p_o, R_o = ctrl.object_pose([(box[n0][1:1 + r.q.size], box[n0][1 + r.q.size:1 + r.q.size + r.mm.n_eta])
+                                 for r, box in zip(robots, boxes)])
+    ctrl.task = ResumedCarry(ctrl.task, n0 * st.h, s_r, p_o, R_o)
+    lock.node.get_logger().info(f"resuming at step {n0} (t = {n0 * st.h:.3f} s) from arc length {s_r:.3f} m")
+    return n0
 
 
 entry = run_node(main)

@@ -63,7 +63,7 @@ def main(args=None) -> None:
         raise ParameterError(f"{node.get_fully_qualified_name()}: parameter 'brake_deceleration' and "
                              "'command_timeout': must be positive")
     diagnostics = DictPublisher(node, "/diagnostics", DIAGNOSTIC_ARRAY)
-    brake, fault = None, {"step": None, "rejected": 0}
+    brake, fault = None, {"step": None, "rejected": 0, "resumed_step": None}
     stop_time = max(sc.task.speed, 1e-3) / p["brake_deceleration"]   # the team's common braking time [s]
 
     def command(n: int):
@@ -81,6 +81,8 @@ def main(args=None) -> None:
             if n not in box:
                 return None
             x = box.pop(n)
+            for k in [k for k in box if k < n]:   # stale answers (a resuming controller's backlog)
+                del box[k]
             if x.size == r.u.size + 1 and np.all(np.isfinite(x)):
                 return x[1:]
             fault["rejected"] += 1
@@ -92,6 +94,19 @@ def main(args=None) -> None:
             "level": 2, "name": f"{r.name}/safety", "hardware_id": r.name,
             "message": f"controller lost at t={fault['step'] * st.h:.3f} s: braking to a stop within {stop_time:.2f} s",
             "values": {"fault_step": str(fault["step"]), "rejected_commands": str(fault["rejected"])}}]))
+
+    def controller_back() -> bool:
+        """Any valid effort command waiting (of any step): the controller is there again."""
+        lock.spin_some()
+        box = lock.inbox[f"{ns}/effort_command"]
+        valid = [m for m, x in box.items() if x.size == r.u.size + 1 and np.all(np.isfinite(x))]
+        box.clear()
+        return bool(valid)
+
+    def publish_resumed(n: int) -> None:
+        diagnostics.publish(msg_from_diagnostics(int(round(n * st.h * 1e9)), [{
+            "level": 0, "name": f"{r.name}/safety", "hardware_id": r.name,
+            "message": f"controller back at t={n * st.h:.3f} s: fault mode left", "values": {}}]))
 
     latency, effort_wait = np.zeros(st.n), []   # wall time [s] of the exchange round trip / the effort wait
     for n in range(st.n):
@@ -115,6 +130,10 @@ def main(args=None) -> None:
                 r.u = u
         if brake is not None and n % st.control_every == 0:
             r.u = brake(n * st.h, r.q, r.eta, r.load)
+            if controller_back():   # a (restarted) controller answers: the lock-step resumes next control step
+                brake, fault["resumed_step"] = None, n
+                node.get_logger().info(f"controller back at step {n}: leaving fault mode")
+                publish_resumed(n)
         exchange_pub.publish(r.exchange().to_vector())
         t0 = time.perf_counter()
         load = GraspLoad.from_vector(lock.take(f"{ns}/grasp_load", n)).wrench
@@ -131,7 +150,8 @@ def main(args=None) -> None:
                                                         "exchange_latency_ms": percentiles(latency),
                                                         "effort_wait_ms": percentiles(effort_wait),
                                                         "fault_step": fault["step"],
-                                                        "rejected_commands": fault["rejected"]}))
+                                                        "rejected_commands": fault["rejected"],
+                                                        "resumed_step": fault["resumed_step"]}))
     linger(node, [state_pub, exchange_pub, diagnostics, *user.values()])
 
 
