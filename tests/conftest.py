@@ -60,3 +60,25 @@ def scenario_copy(source: Path, tmp_path: Path, mutate=lambda d: None, name: str
     path = tmp_path / name
     path.write_text(yaml.safe_dump(d))
     return path
+
+
+@pytest.fixture(scope="module", autouse=True)
+def ros_env(request, tmp_path_factory):
+    """For modules that start ROS processes (``ROS_SLOT = 0..3`` at module level): a ROS domain of this test
+    process and module only, discovery on this host, ROS logs in a temporary directory; restored afterwards."""
+    slot = getattr(request.module, "ROS_SLOT", None)
+    if slot is None:
+        yield
+        return
+    worker = os.environ.get("PYTEST_XDIST_WORKER", "gw0")
+    idx = int(worker[2:]) if worker[2:].isdigit() else 0
+    saved = {k: os.environ.get(k) for k in ("ROS_DOMAIN_ID", "ROS_AUTOMATIC_DISCOVERY_RANGE", "ROS_LOG_DIR")}
+    os.environ["ROS_DOMAIN_ID"] = str(1 + slot * 2 + idx % 2 + 8 * ((os.getpid() // 7) % 12))
+    os.environ["ROS_AUTOMATIC_DISCOVERY_RANGE"] = "LOCALHOST"
+    os.environ["ROS_LOG_DIR"] = str(tmp_path_factory.mktemp("roslog"))
+    yield
+    for k, v in saved.items():
+        if v is None:
+            os.environ.pop(k, None)
+        else:
+            os.environ[k] = v

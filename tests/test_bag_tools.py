@@ -20,20 +20,7 @@ BIN = Path(sys.executable).parent
 MM = str(BIN / "mm")
 
 
-@pytest.fixture(scope="module", autouse=True)
-def ros_env(tmp_path_factory):
-    worker = os.environ.get("PYTEST_XDIST_WORKER", "gw0")
-    idx = int(worker[2:]) if worker[2:].isdigit() else 0
-    saved = {k: os.environ.get(k) for k in ("ROS_DOMAIN_ID", "ROS_AUTOMATIC_DISCOVERY_RANGE", "ROS_LOG_DIR")}
-    os.environ["ROS_DOMAIN_ID"] = str(100 - ((os.getpid() // 4) % 20) * 4 - idx % 4)
-    os.environ["ROS_AUTOMATIC_DISCOVERY_RANGE"] = "LOCALHOST"
-    os.environ["ROS_LOG_DIR"] = str(tmp_path_factory.mktemp("roslog"))
-    yield
-    for k, v in saved.items():
-        if v is None:
-            os.environ.pop(k, None)
-        else:
-            os.environ[k] = v
+ROS_SLOT = 1   # conftest.ros_env: this module's ROS domain
 
 
 @pytest.fixture(scope="module")

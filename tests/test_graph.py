@@ -24,21 +24,7 @@ DURATION = 0.6   # s: 120 macro steps — the hold with the tension ramp, every 
 BIN = Path(sys.executable).parent
 
 
-@pytest.fixture(scope="module", autouse=True)
-def ros_env(tmp_path_factory):
-    """A ROS domain of this test process only, discovery on this host, logs in a temporary directory."""
-    worker = os.environ.get("PYTEST_XDIST_WORKER", "gw0")
-    idx = int(worker[2:]) if worker[2:].isdigit() else 0
-    saved = {k: os.environ.get(k) for k in ("ROS_DOMAIN_ID", "ROS_AUTOMATIC_DISCOVERY_RANGE", "ROS_LOG_DIR")}
-    os.environ["ROS_DOMAIN_ID"] = str(10 + ((os.getpid() // 4) % 22) * 4 + idx % 4)
-    os.environ["ROS_AUTOMATIC_DISCOVERY_RANGE"] = "LOCALHOST"
-    os.environ["ROS_LOG_DIR"] = str(tmp_path_factory.mktemp("roslog"))
-    yield
-    for k, v in saved.items():
-        if v is None:
-            os.environ.pop(k, None)
-        else:
-            os.environ[k] = v
+ROS_SLOT = 0   # conftest.ros_env: this module's ROS domain
 
 
 def _states(run: Path, names) -> dict:

@@ -8,7 +8,6 @@ import os
 import signal
 import subprocess
 import sys
-import time
 from pathlib import Path
 
 import numpy as np
@@ -19,22 +18,21 @@ from conftest import CONFIG
 BEAM = CONFIG / "scenarios" / "two_mm_beam.yaml"
 BIN = Path(sys.executable).parent
 H = 0.005
+WAIT_CLOCK = '''
+import sys, rclpy
+from rclpy.node import Node
+from rosgraph_msgs.msg import Clock
+rclpy.init()
+node = Node("wait_clock")
+seen = [0.0]
+node.create_subscription(Clock, "/clock", lambda m: seen.__setitem__(0, m.clock.sec + 1e-9 * m.clock.nanosec), 10)
+while seen[0] < float(sys.argv[1]):
+    rclpy.spin_once(node, timeout_sec=0.1)
+'''
+"""A script: exits once /clock reaches argv[1] seconds of sim time."""
 
 
-@pytest.fixture(scope="module", autouse=True)
-def ros_env(tmp_path_factory):
-    worker = os.environ.get("PYTEST_XDIST_WORKER", "gw0")
-    idx = int(worker[2:]) if worker[2:].isdigit() else 0
-    saved = {k: os.environ.get(k) for k in ("ROS_DOMAIN_ID", "ROS_AUTOMATIC_DISCOVERY_RANGE", "ROS_LOG_DIR")}
-    os.environ["ROS_DOMAIN_ID"] = str(12 + ((os.getpid() // 4) % 20) * 4 + idx % 4)
-    os.environ["ROS_AUTOMATIC_DISCOVERY_RANGE"] = "LOCALHOST"
-    os.environ["ROS_LOG_DIR"] = str(tmp_path_factory.mktemp("roslog"))
-    yield
-    for k, v in saved.items():
-        if v is None:
-            os.environ.pop(k, None)
-        else:
-            os.environ[k] = v
+ROS_SLOT = 2   # conftest.ros_env: this module's ROS domain
 
 
 def _analyse(bag: Path, t_fault: float, stop_time: float) -> dict:
@@ -84,29 +82,27 @@ def _check_stop(run: Path, bag: Path, expect_rejected: bool) -> None:
     assert info.returncode == 0, info.stderr   # a complete bag
 
 
-def test_controller_killed_at_carry_speed_brakes_safely(tmp_path):
-    """SIGKILL to the controller while the team carries the beam at speed: the launcher keeps the run going,
-    both robots time out on the same step, brake to a stop on the shared profile; margins and utilization stay
-    within limits; ERROR statuses are recorded; the bag is complete."""
+def _launch_and_kill_controller(tmp_path: Path, duration: float):
+    """``mm launch`` two_mm_beam recording into tmp_path/bag; SIGKILL to its controller at t = 6.5 s (at carry
+    speed).  Returns the launcher process and the wait-for-clock script."""
     run, bag = tmp_path / "run", tmp_path / "bag"
     wait = tmp_path / "wait_clock.py"
-    wait.write_text('''
-import sys, rclpy
-from rclpy.node import Node
-from rosgraph_msgs.msg import Clock
-rclpy.init()
-node = Node("wait_clock")
-seen = [0.0]
-node.create_subscription(Clock, "/clock", lambda m: seen.__setitem__(0, m.clock.sec + 1e-9 * m.clock.nanosec), 10)
-while seen[0] < float(sys.argv[1]):
-    rclpy.spin_once(node, timeout_sec=0.1)
-''')
-    proc = subprocess.Popen([str(BIN / "mm"), "launch", str(BEAM), "--duration", "8.5", "--record", str(bag),
+    wait.write_text(WAIT_CLOCK)
+    proc = subprocess.Popen([str(BIN / "mm"), "launch", str(BEAM), "--duration", str(duration), "--record", str(bag),
                              "--run-dir", str(run)], stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
     subprocess.run([sys.executable, str(wait), "6.5"], timeout=300, check=True)
     pid = next(int(line.split()[0]) for line in subprocess.run(["ps", "-ww", "-eo", "pid,args"], capture_output=True,
                text=True).stdout.splitlines() if "/controller --ros-args" in line and str(run) in line)
     os.kill(pid, signal.SIGKILL)
+    return proc, wait
+
+
+def test_controller_killed_at_carry_speed_brakes_safely(tmp_path):
+    """SIGKILL to the controller while the team carries the beam at speed: the launcher keeps the run going,
+    both robots time out on the same step, brake to a stop on the shared profile; margins and utilization stay
+    within limits; ERROR statuses are recorded; the bag is complete."""
+    run, bag = tmp_path / "run", tmp_path / "bag"
+    proc, wait = _launch_and_kill_controller(tmp_path, 8.5)
     out, _ = proc.communicate(timeout=300)
     assert proc.returncode == 1, out
     assert "/controller failed" in out and "brake to a stop" in out and "braked to a stop" in out, out
@@ -130,27 +126,9 @@ def test_a_restarted_controller_resumes_the_carry(tmp_path):
     """Kill the controller at carry speed; once the robots stand, start a new controller with ``resume``:
     the robots leave fault mode, the carry goes on from where the team stopped (the path's rest re-timed
     from rest), margins and utilization stay within limits."""
-    import yaml
 
     run, bag = tmp_path / "run", tmp_path / "bag"
-    wait = tmp_path / "wait_clock.py"
-    wait.write_text('''
-import sys, rclpy
-from rclpy.node import Node
-from rosgraph_msgs.msg import Clock
-rclpy.init()
-node = Node("wait_clock")
-seen = [0.0]
-node.create_subscription(Clock, "/clock", lambda m: seen.__setitem__(0, m.clock.sec + 1e-9 * m.clock.nanosec), 10)
-while seen[0] < float(sys.argv[1]):
-    rclpy.spin_once(node, timeout_sec=0.1)
-''')
-    proc = subprocess.Popen([str(BIN / "mm"), "launch", str(BEAM), "--duration", "20", "--record", str(bag),
-                             "--run-dir", str(run)], stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
-    subprocess.run([sys.executable, str(wait), "6.5"], timeout=300, check=True)
-    pid = next(int(line.split()[0]) for line in subprocess.run(["ps", "-ww", "-eo", "pid,args"], capture_output=True,
-               text=True).stdout.splitlines() if "/controller --ros-args" in line and str(run) in line)
-    os.kill(pid, signal.SIGKILL)
+    proc, wait = _launch_and_kill_controller(tmp_path, 20.0)
     subprocess.run([sys.executable, str(wait), "7.3"], timeout=300, check=True)   # braked to rest by ≈ 7.1 s
     params = run / "params" / "controller.yaml"
     again = subprocess.run([str(BIN / "controller"), "--ros-args", "--params-file", str(params), "-p", "resume:=true"],
