@@ -69,8 +69,8 @@ def _die_with_launcher() -> None:
     ctypes.CDLL("libc.so.6", use_errno=True).prctl(1, signal.SIGTERM)   # PR_SET_PDEATHSIG
 
 
-def _stop(procs: dict, skip=()) -> None:
-    live = {k: p for k, p in procs.items() if p.poll() is None and k not in skip}
+def _stop(procs: dict) -> None:
+    live = {k: p for k, p in procs.items() if p.poll() is None}
     for p in live.values():
         p.send_signal(signal.SIGINT)
     deadline = time.monotonic() + GRACE
