@@ -78,6 +78,12 @@ class RobotTaskFrame:
     n_floor: np.ndarray | None = None  # what the QP keeps: N_min + the cushion [N]
 
 
+def rear_axle_point(r: RobotTaskFrame, q: np.ndarray) -> np.ndarray:
+    """(x, y) [m, world] of robot r's rear-axle midpoint (drive axle for differential drive) at seed
+    coordinates q: the point that keeps its place in the formation frame."""
+    return np.array([q[0] + math.cos(q[2]) * r.axle_in_v, q[1] + math.sin(q[2]) * r.axle_in_v])
+
+
 @dataclass(frozen=True)
 class DistributionSettings:
     """The force-distribution QP (force_distribution.py): N_min as a fraction of each wheel's static load,
@@ -169,9 +175,9 @@ class CarryController:
         xi_dot_ff = float(a_ax @ heading)
         kappa_ff = yaw_rate / xi_ff if abs(xi_ff) > 1e-6 else 0.0
         # tracking errors of the rear-axle midpoint in the robot's frame
-        x, y, th = q[0], q[1], q[2]
+        th = q[2]
         c, s = math.cos(th), math.sin(th)
-        p_ax = np.array([x + c * r.axle_in_v, y + s * r.axle_in_v])
+        p_ax = rear_axle_point(r, q)
         p_d = (F.p + rax)[:2]
         e = p_d - p_ax
         e_along, e_lat = c * e[0] + s * e[1], -s * e[0] + c * e[1]

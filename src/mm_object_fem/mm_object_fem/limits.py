@@ -10,6 +10,9 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from mm_dynamics.geometry import skew
+
+from .dynamics import rotation_exp
 from .model import FEObject
 
 
@@ -85,9 +88,6 @@ class StressSensitivity:
 
     def __init__(self, obj: FEObject, cond, names: list[str], x: np.ndarray, R: np.ndarray | None,
                  G_ref: np.ndarray) -> None:
-        from .dynamics import rotation_exp
-        from mm_dynamics.geometry import skew
-
         self.obj = obj
         lim = obj.spec.limits.von_mises
         if lim is None:

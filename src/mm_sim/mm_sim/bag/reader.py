@@ -113,13 +113,12 @@ def bag_info(bag: Path | str) -> BagInfo:
                    st.message_count, ",".join(comp), len(summary.chunk_indexes), topics)
 
 
-def iter_messages(bag: Path | str, topics: set[str] | None = None) -> Iterator[tuple[str, str, int, bytes]]:
+def iter_messages(bag: Path | str) -> Iterator[tuple[str, str, int, bytes]]:
     """(topic, type, log time ns, CDR bytes) of a complete bag, in log-time order."""
     info = bag_info(bag)   # validates: complete, not corrupt
     with open(info.mcap, "rb") as fh:
         try:
-            for schema, channel, message in make_reader(fh).iter_messages(topics=list(topics) if topics else None,
-                                                                           log_time_order=True):
+            for schema, channel, message in make_reader(fh).iter_messages(log_time_order=True):
                 yield channel.topic, schema.name, message.log_time, message.data
         except (McapError, ValueError, EOFError) as err:
             raise BagError(f"{info.mcap}: corrupt MCAP ({err}); try mm bag recover") from None
@@ -155,7 +154,7 @@ def recover(bag: Path | str, output: Path | str) -> tuple[int, int]:
                     chunks += 1
                 elif isinstance(rec, Message):
                     kept.append(rec)
-        except (McapError, ValueError, EOFError, Exception):  # noqa: BLE001 — the damaged tail ends the stream
+        except Exception:  # noqa: BLE001 — whatever the damaged tail raises ends the stream there
             pass
     if not kept:
         raise BagError(f"{path}: no complete chunk to recover")

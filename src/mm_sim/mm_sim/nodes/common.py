@@ -181,20 +181,25 @@ class ArrayPublisher:
     def publish(self, x: np.ndarray) -> None:
         msg = self.msg
         x = np.ascontiguousarray(x, dtype=np.float64)
-        msg.layout.dim = [MultiArrayDimension(label=self.label, size=x.size, stride=x.size)]
+        if not msg.layout.dim or msg.layout.dim[0].size != x.size:
+            msg.layout.dim = [MultiArrayDimension(label=self.label, size=x.size, stride=x.size)]
         data = array.array("d")
         data.frombytes(x.tobytes())
         msg.data = data
         self.pub.publish(msg)
 
 
+def message_class(msg_type: str):
+    """The rclpy message class of ``pkg/msg/Type``."""
+    pkg, _, name = msg_type.split("/")
+    return getattr(__import__(f"{pkg}.msg", fromlist=[name]), name)
+
+
 class DictPublisher:
     """A user-facing topic: messages as the dicts of ``mm_sim.conversions``, sent as CDR bytes."""
 
     def __init__(self, node: Node, topic: str, msg_type: str) -> None:
-        pkg, _, name = msg_type.split("/")
-        module = __import__(f"{pkg}.msg", fromlist=[name])
-        self.pub = node.create_publisher(getattr(module, name), topic, LOCKSTEP_QOS)
+        self.pub = node.create_publisher(message_class(msg_type), topic, LOCKSTEP_QOS)
         self.encode = cdr_encoder(msg_type)
 
     def publish(self, message: dict) -> None:

@@ -52,12 +52,14 @@ def _resume(lock, ctrl, robots, st) -> int:
     """Wait for the robots' states, take the latest control step every robot has reported, place the team
     on the path there (the formation point: the mean of the rear-axle midpoints) and re-time the rest of the
     carry from rest (``ResumedCarry``).  Returns that step: the first one answered."""
-    import math
     import time
 
     import numpy as np
 
+    from mm_controller.team_control import rear_axle_point
     from mm_controller.trajectory import ResumedCarry
+
+    from ..team.exchange import RobotState
 
     boxes = [lock.inbox[f"/{r.name}/sim_state"] for r in robots]
     lock.spin_until(lambda: bool(set.intersection(*(set(b) for b in boxes))), "robot states to resume from")
@@ -68,14 +70,11 @@ def _resume(lock, ctrl, robots, st) -> int:
     for b in boxes:
         for k in [k for k in b if k < n0]:
             del b[k]
-    axles = []
-    for rc, box in zip(ctrl.robots, boxes):
-        x = box[n0]
-        yaw = x[3]
-        axles.append((x[1] + math.cos(yaw) * rc.axle_in_v, x[2] + math.sin(yaw) * rc.axle_in_v))
-    s_r = ResumedCarry.arc_length_at(ctrl.task, np.mean(axles, axis=0))
-    p_o, R_o = ctrl.object_pose([(box[n0][1:1 + r.q.size], box[n0][1 + r.q.size:1 + r.q.size + r.mm.n_eta])
-                                 for r, box in zip(robots, boxes)])
+    # the states of step n0, read without taking them (the first answer below takes them)
+    states = [RobotState.from_vector(b[n0], r.q.size, r.mm.n_eta, r.u.size) for b, r in zip(boxes, robots)]
+    s_r = ResumedCarry.arc_length_at(ctrl.task, np.mean([rear_axle_point(rc, s.q) for rc, s in
+                                                         zip(ctrl.robots, states)], axis=0))
+    p_o, R_o = ctrl.object_pose([(s.q, s.eta) for s in states])
     ctrl.task = ResumedCarry(ctrl.task, n0 * st.h, s_r, p_o, R_o)
     lock.node.get_logger().info(f"resuming at step {n0} (t = {n0 * st.h:.3f} s) from arc length {s_r:.3f} m")
     return n0

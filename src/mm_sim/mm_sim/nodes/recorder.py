@@ -17,7 +17,7 @@ from rclpy.executors import ExternalShutdownException
 from ..bag import BagWriter, message_fields
 from ..scenario import load_scenario
 from ..team_runner import topic_types
-from .common import LOCKSTEP_QOS, ParameterError, make_node, read_parameters, run_node
+from .common import LOCKSTEP_QOS, ParameterError, make_node, message_class, read_parameters, run_node
 
 _STAMP = struct.Struct("<iI")
 
@@ -51,8 +51,7 @@ def main(args=None) -> None:
 
     for topic, msg_type in wanted:
         writer.add_topic(topic, msg_type)
-        pkg, _, name = msg_type.split("/")
-        cls = getattr(__import__(f"{pkg}.msg", fromlist=[name]), name)
+        cls = message_class(msg_type)
         stamped = _has_header(msg_type)
 
         def cb(data: bytes, topic=topic, stamped=stamped, is_clock=(topic == "/clock")):

@@ -66,6 +66,10 @@ def main(args=None) -> None:
     brake, fault = None, {"step": None, "rejected": 0, "resumed_step": None}
     stop_time = max(sc.task.speed, 1e-3) / p["brake_deceleration"]   # the team's common braking time [s]
 
+    def valid_command(x: np.ndarray) -> bool:
+        """[step, u] with the robot's number of efforts, all finite."""
+        return x.size == r.u.size + 1 and bool(np.all(np.isfinite(x)))
+
     def command(n: int):
         """The controller's efforts of step n, or None once command_timeout s of wall time passed without a
         valid one (NaN, inf or a wrong length are rejected and counted)."""
@@ -83,7 +87,7 @@ def main(args=None) -> None:
             x = box.pop(n)
             for k in [k for k in box if k < n]:   # stale answers (a resuming controller's backlog)
                 del box[k]
-            if x.size == r.u.size + 1 and np.all(np.isfinite(x)):
+            if valid_command(x):
                 return x[1:]
             fault["rejected"] += 1
             node.get_logger().error(f"rejected {topic} of step {n}: {x.size - 1} values, finite: "
@@ -99,9 +103,9 @@ def main(args=None) -> None:
         """Any valid effort command waiting (of any step): the controller is there again."""
         lock.spin_some()
         box = lock.inbox[f"{ns}/effort_command"]
-        valid = [m for m, x in box.items() if x.size == r.u.size + 1 and np.all(np.isfinite(x))]
+        back = any(valid_command(x) for x in box.values())
         box.clear()
-        return bool(valid)
+        return back
 
     def publish_resumed(n: int) -> None:
         diagnostics.publish(msg_from_diagnostics(int(round(n * st.h * 1e9)), [{

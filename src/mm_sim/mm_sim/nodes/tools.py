@@ -16,12 +16,7 @@ from rclpy.node import Node
 
 from mm_dynamics.errors import ConfigError
 
-from .common import LOCKSTEP_QOS
-
-
-def _message_class(msg_type: str):
-    pkg, _, name = msg_type.split("/")
-    return getattr(__import__(f"{pkg}.msg", fromlist=[name]), name)
+from .common import LOCKSTEP_QOS, message_class
 
 
 def _to_plain(msg):
@@ -80,7 +75,7 @@ def topic_echo(topic: str, count: int = 0, wait: float = 5.0) -> int:
     tool = _Tool("mm_topic_echo")
     seen = [0]
     try:
-        cls = _message_class(tool.topic_type(topic, wait))
+        cls = message_class(tool.topic_type(topic, wait))
 
         def cb(msg):
             seen[0] += 1
@@ -102,7 +97,7 @@ def topic_hz(topic: str, window: int = 100, count: int = 0, wait: float = 5.0) -
     reports = 0
     try:
         msg_type = tool.topic_type(topic, wait)
-        cls = _message_class(msg_type)
+        cls = message_class(msg_type)
         stamped = "header" in cls.get_fields_and_field_types()
 
         def cb(msg):
@@ -144,7 +139,7 @@ def bag_play(bag: Path | str, rate: float = 1.0, wait: float = 1.0) -> int:
     info = bag_info(bag)   # BagError for a truncated or corrupt bag, before any publishing
     tool = _Tool("mm_bag_play")
     try:
-        pubs = {t.name: tool.node.create_publisher(_message_class(t.type), t.name, LOCKSTEP_QOS)
+        pubs = {t.name: tool.node.create_publisher(message_class(t.type), t.name, LOCKSTEP_QOS)
                 for t in info.topics if t.name != "/clock"}
         clock = tool.node.create_publisher(Clock, "/clock", LOCKSTEP_QOS)
         tool.spin_for(wait)
