@@ -38,10 +38,12 @@ def test_carry_follows_the_path_and_sets_down(carry_run):
     assert err[carrying, 0].max() <= 0.02 and np.degrees(err[carrying, 1].max()) <= 2.0
     assert err[-1, 0] <= 0.005
     # the object went around the corner: 90° of yaw and the path's end position
-    p_end, R_end = res.object_pose[-1]
+    p_end, R_end = res.object_pose[-1]          # world ← object frame
     goal = task.object_motion(task.end_time)
     assert np.linalg.norm(p_end - goal.p) <= 0.005
-    yaw = np.degrees(np.arctan2(R_end[1, 0], R_end[0, 0]))
+    assert np.degrees(np.arccos(np.clip(0.5 * (np.trace(goal.R.T @ R_end) - 1), -1, 1))) <= 0.05
+    turned = R_end @ task.R_o0.T                # the rotation since the start
+    yaw = np.degrees(np.arctan2(turned[1, 0], turned[0, 0]))
     assert yaw == pytest.approx(90.0, abs=1.0)
     # each base turned by 90° too, driving on its wheels
     for r in res.team.robots:
@@ -173,7 +175,8 @@ def test_tipping_with_margin_constraints(tmp_path):
     p_end, R_end = res.object_pose[-1]
     goal = task.object_motion(task.end_time)
     assert np.linalg.norm(p_end - goal.p) <= 0.05
-    yaw_err = np.degrees(abs(np.arctan2(R_end[1, 0], R_end[0, 0]) - np.pi / 2))
+    turned = R_end @ task.R_o0.T                # world ← object frame, turned since the start
+    yaw_err = np.degrees(abs(np.arctan2(turned[1, 0], turned[0, 0]) - np.pi / 2))
     assert yaw_err <= 5.0
     err = np.array(res.tracking_error)
     assert err[:, 0].max() <= 0.02 and np.degrees(err[:, 1].max()) <= 2.0  # asymmetric grasps through the turn

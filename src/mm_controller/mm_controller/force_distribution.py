@@ -82,12 +82,70 @@ class RobotLimits:
     W0: np.ndarray              # (6,) the load the linearization is about
 
 
+VIOLATION_TOL = 1e-6   # a returned solution violating a row by more than this share of its scale is flagged
+
+
 @dataclass
 class Distribution:
     G: np.ndarray                       # (6m,)
     status: str
     tracking_residual: float            # ‖A G − W_req‖ [N, N m mixed]
     active: dict = field(default_factory=dict)  # constraint group -> True if any row is active
+    violation: dict = field(default_factory=dict)  # group -> max scaled violation of G (constraint_violation)
+    least_violation: bool = False       # the QP had no solution within VIOLATION_TOL: G is the least-violation one
+
+    @property
+    def max_violation(self) -> float:
+        return max(self.violation.values(), default=0.0)
+
+    def vector(self) -> np.ndarray:
+        """[max violation, least-violation flag (0/1), tracking residual, active flag per group, violation
+        per group] (labels: DISTRIBUTION_LABELS)."""
+        return np.array([self.max_violation, float(self.least_violation), self.tracking_residual,
+                         *(float(self.active.get(g, False)) for g in GROUPS),
+                         *(self.violation.get(g, 0.0) for g in GROUPS)])
+
+
+def constraint_violation(C: np.ndarray, u: np.ndarray, x: np.ndarray) -> np.ndarray:
+    """Scaled violation of every row of C x ≤ u at x: (C_i x − u_i) / max(1, |u_i|, Σ_j |C_ij x_j|) (≤ 0 where
+    the row holds) — a solver-independent measure of what a returned solution breaks, in units of the row's
+    own magnitude."""
+    if not len(u):
+        return np.zeros(0)
+    return (C @ x - u) / np.maximum(1.0, np.maximum(np.abs(u), np.abs(C) @ np.abs(x)))
+
+
+def least_violation(H, g, C, u, x: np.ndarray) -> np.ndarray:
+    """The solution of min ½xᵀHx + gᵀx subject to C x ≤ u that breaks the constraints least, for a QP with no
+    feasible point: phase 1 finds the smallest scaled violations s* (min ½‖s‖² + 10⁻⁶ (½xᵀHx + gᵀx) subject
+    to C_i x / σ_i − s_i ≤ u_i / σ_i, σ_i the rows' scales at ``x``); phase 2 minimizes the objective with
+    every row relaxed by exactly that much.  Both phases are polished on their active sets (``_polish``)."""
+    n, mrows = x.size, len(u)
+    sigma = np.maximum(1.0, np.maximum(np.abs(u), np.abs(C) @ np.abs(x)))
+    Cs, us = C / sigma[:, None], u / sigma
+    eps = 1e-6
+    H1 = np.block([[eps * H, np.zeros((n, mrows))], [np.zeros((mrows, n)), np.eye(mrows)]])
+    g1 = np.concatenate([eps * g, np.zeros(mrows)])
+    C1 = np.hstack([Cs, -np.eye(mrows)])
+    z = _polish(H1, g1, C1, us, _solve(H1, g1, C1, us)[0])
+    relaxed = u + sigma * np.maximum(z[n:], 0.0) * (1.0 + 1e-9) + 1e-12 * sigma
+    return _polish(H, g, C, relaxed, _solve(H, g, C, relaxed)[0])
+
+
+def _solve(H, g, C, u) -> tuple[np.ndarray, str]:
+    """proxsuite's dense solution of min ½xᵀHx + gᵀx subject to C x ≤ u, and its status."""
+    n = H.shape[0]
+    qp = proxsuite.proxqp.dense.QP(n, 0, len(u))
+    qp.settings.eps_abs = 1e-9
+    # proxsuite's default infeasibility tolerances (1e-4) declared feasible problems with the stress rows
+    # (many near-parallel rows in utilization units) primal infeasible and returned G = 0
+    qp.settings.eps_primal_inf = 1e-12
+    qp.settings.eps_dual_inf = 1e-12
+    qp.settings.initial_guess = proxsuite.proxqp.InitialGuess.NO_INITIAL_GUESS
+    qp.init(H, g, None, None, C if len(u) else None, -1e20 * np.ones(len(u)) if len(u) else None,
+            u if len(u) else None)
+    qp.solve()
+    return np.array(qp.results.x), str(qp.results.info.status).split(".")[-1]
 
 
 @dataclass
@@ -101,6 +159,8 @@ class StressLimits:
 
 
 GROUPS = ("normal", "friction", "grasp_force", "torque", "stress")
+DISTRIBUTION_LABELS = ("max_violation", "least_violation", "tracking_residual", "active:" + ",".join(GROUPS),
+                       "violation:" + ",".join(GROUPS))
 
 
 def distribute(A: np.ndarray, W_req: np.ndarray, G_nom: np.ndarray, robots: list[RobotLimits],
@@ -155,22 +215,17 @@ def distribute(A: np.ndarray, W_req: np.ndarray, G_nom: np.ndarray, robots: list
     rows = blocks
     C = np.vstack(rows) if rows else np.zeros((0, n))
     u = np.concatenate(ub) if ub else np.zeros(0)
-    qp = proxsuite.proxqp.dense.QP(n, 0, len(u))
-    qp.settings.eps_abs = 1e-9
-    # proxsuite's default infeasibility tolerances (1e-4) declared feasible problems with the stress rows
-    # (many near-parallel rows in utilization units) primal infeasible and returned G = 0
-    qp.settings.eps_primal_inf = 1e-12
-    qp.settings.eps_dual_inf = 1e-12
-    qp.settings.initial_guess = proxsuite.proxqp.InitialGuess.NO_INITIAL_GUESS
-    qp.init(H, g, None, None, C if len(u) else None, -1e20 * np.ones(len(u)) if len(u) else None,
-            u if len(u) else None)
-    qp.solve()
-    status = str(qp.results.info.status).split(".")[-1]
-    G = _polish(H, g, C, u, np.array(qp.results.x))
+    x, status = _solve(H, g, C, u)
+    G = _polish(H, g, C, u, x)
+    least = bool(len(u)) and constraint_violation(C, u, G).max() > VIOLATION_TOL
+    if least:   # no solution within the constraints: command the one that breaks them least
+        G = least_violation(H, g, C, u, G)
     active = {grp: False for grp in GROUPS}
+    violation = {grp: 0.0 for grp in GROUPS}
     if len(u):
         slack = u - C @ G
-        for t, sl in zip(tags, slack):
+        for t, sl, v in zip(tags, slack, constraint_violation(C, u, G)):
             if sl < 1e-6 * max(1.0, abs(G).max()):
                 active[t] = True
-    return Distribution(G, status, float(np.linalg.norm(A @ G - W_req)), active)
+            violation[t] = max(violation[t], float(v))
+    return Distribution(G, status, float(np.linalg.norm(A @ G - W_req)), active, violation, least)

@@ -121,6 +121,19 @@ class CarryTask:
         self.t_down = self.t_carry + self.carry_time
         self.end_time = self.t_down + lift_time
 
+    def phase(self, t: float) -> str:
+        """Where the task stands at t [s]: ``hold``, ``lift``, ``drive, s of L m along the path``,
+        ``set-down`` or ``done`` (as the desired motion has it)."""
+        if t < self.hold:
+            return f"hold ({t:.2f} of {self.hold:g} s)"
+        if t < self.t_carry:
+            return f"lift ({t - self.hold:.2f} of {self.lift_time:g} s)"
+        if t < self.t_down:
+            return f"drive ({self.arc_length(t)[0]:.2f} of {self.path.length:.2f} m along the path)"
+        if t < self.end_time:
+            return f"set-down ({t - self.t_down:.2f} of {self.lift_time:g} s)"
+        return "done"
+
     def arc_length(self, t: float) -> tuple[float, float, float]:
         """(s, ṡ, s̈) along the path at time t."""
         tau = t - self.t_carry

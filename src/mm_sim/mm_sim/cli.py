@@ -1,9 +1,10 @@
 """The ``mm`` command.
 
-``mm sim SCENARIO [--duration S] [--record DIR] [--plot DIR] [--coupling cosim|monolithic|bare]``
-``mm launch SCENARIO [--duration S] [--record DIR] [--run-dir DIR]`` (the node graph, separate processes)
+``mm sim SCENARIO [--duration S] [--record DIR] [--plot DIR] [--coupling cosim|monolithic|bare] [--strict]``
+``mm launch SCENARIO [--duration S] [--record DIR] [--run-dir DIR] [--strict]`` (the node graph, separate
+processes); ``--strict``: exit status 1 if the run's health flagged anything (``mm_sim.health``)
 ``mm bag info DIR`` · ``mm bag recover DIR [--output OUT]`` · ``mm bag export DIR --topic T --csv F`` ·
-``mm bag play DIR [--rate R]``
+``mm bag play DIR [--rate R] [--topics T …] [--loop] [--start-offset S]``
 ``mm topic list`` · ``mm topic echo T [--count N]`` · ``mm topic hz T [--window N] [--count K]``
 ``mm object modes OBJECT.yaml [--free | --clamp REGION] [-n N]``
 
@@ -43,13 +44,15 @@ def _cmd_sim(args: argparse.Namespace) -> int:
     if args.plot is not None:
         for path in plot(result, Path(args.plot)):
             print(f"  plot: {path}")
-    return 0
+    health = getattr(result, "health", None)
+    return 1 if args.strict and health is not None and health.flagged else 0
 
 
 def _cmd_launch(args: argparse.Namespace) -> int:
     from .launch import launch
 
-    return launch(args.scenario, args.duration or 0.0, args.record, args.run_dir).code
+    res = launch(args.scenario, args.duration or 0.0, args.record, args.run_dir)
+    return 1 if args.strict and res.code == 0 and res.flagged else res.code
 
 
 def _cmd_bag(args: argparse.Namespace) -> int:
@@ -71,7 +74,7 @@ def _cmd_bag(args: argparse.Namespace) -> int:
         else:
             from .nodes.tools import bag_play
 
-            return bag_play(args.bag, args.rate, args.wait)
+            return bag_play(args.bag, args.rate, args.wait, args.topics, args.loop, args.start_offset)
     except BagError as err:
         print(f"mm: error: {err}", file=sys.stderr)
         return 2
@@ -122,6 +125,9 @@ def build_parser() -> argparse.ArgumentParser:
     sim.add_argument("--plot", type=Path, default=None, help="write PNG plots into this directory")
     sim.add_argument("--coupling", choices=("cosim", "monolithic", "bare"), default=None,
                      help="team scenarios: robot-object coupling (default: the scenario's)")
+    sim.add_argument("--strict", action="store_true",
+                     help="exit 1 if the run's health flagged anything (utilization > 1, an infeasible "
+                          "distribution QP, the task not finished)")
     sim.set_defaults(func=_cmd_sim)
     lau = sub.add_parser("launch", help="run a team scenario through the ROS 2 node graph (one process per node)")
     lau.add_argument("scenario", type=Path, help="scenario YAML file (with an object)")
@@ -129,6 +135,7 @@ def build_parser() -> argparse.ArgumentParser:
     lau.add_argument("--record", type=Path, default=None, help="record every topic into this rosbag2 directory")
     lau.add_argument("--run-dir", type=Path, default=None,
                      help="params files, logs and result files (default: a new temporary directory)")
+    lau.add_argument("--strict", action="store_true", help="exit 1 if the run's health flagged anything")
     lau.set_defaults(func=_cmd_launch)
     bag = sub.add_parser("bag", help="rosbag2 (MCAP) bags: info, recover, export, play")
     bag_sub = bag.add_subparsers(dest="bag_command", required=True, parser_class=_Parser)
@@ -145,6 +152,10 @@ def build_parser() -> argparse.ArgumentParser:
     b.add_argument("bag", type=Path)
     b.add_argument("--rate", type=float, default=1.0, help="speed factor (default 1)")
     b.add_argument("--wait", type=float, default=1.0, help="s to let subscribers match first (default 1)")
+    b.add_argument("--topics", nargs="+", metavar="T", default=None, help="only these topics (default: all)")
+    b.add_argument("--loop", action="store_true", help="start again at the end, until Ctrl-C")
+    b.add_argument("--start-offset", type=float, default=0.0, metavar="S",
+                   help="s of bag time to skip from the start (default 0)")
     bag.set_defaults(func=_cmd_bag)
     top = sub.add_parser("topic", help="live topics: list, echo, hz")
     top_sub = top.add_subparsers(dest="topic_command", required=True, parser_class=_Parser)

@@ -160,3 +160,37 @@ def msg_from_diagnostics(t_ns: int, statuses: list[dict]) -> dict:
             "status": [{"level": int(st["level"]), "name": st["name"], "message": st["message"],
                         "hardware_id": st["hardware_id"],
                         "values": [{"key": k, "value": v} for k, v in st["values"].items()]} for st in statuses]}
+
+
+def plain_from_message(msg, field_type: str = ""):
+    """Any rosidl message (rclpy class instance) as plain Python data — dicts, lists, int, float, str, bool —
+    for YAML / JSON: nested messages become dicts, fixed and bounded arrays (numpy arrays, ``array.array``)
+    and sequences lists, numpy scalars Python numbers, ``byte``/``octet`` fields integers (0–255), a
+    ``sequence<octet>`` a list of integers.  ``field_type`` is the rosidl type of the value (the field's
+    entry of ``get_fields_and_field_types``), when known.  Needs no ``rclpy.init()``."""
+    if hasattr(msg, "get_fields_and_field_types"):
+        return {name: plain_from_message(getattr(msg, name), kind)
+                for name, kind in msg.get_fields_and_field_types().items()}
+    if isinstance(msg, (bytes, bytearray)):
+        values = list(msg)
+        scalar = field_type in ("octet", "byte") or (not field_type and len(values) == 1)
+        return values[0] if scalar and len(values) == 1 else values
+    if isinstance(msg, np.ndarray) or type(msg).__name__ == "array":
+        return msg.tolist()
+    if isinstance(msg, (list, tuple)):
+        inner = (field_type[field_type.find("<") + 1:field_type.rfind(">")].split(",")[0] if "<" in field_type
+                 else field_type.split("[")[0])
+        return [plain_from_message(v, inner) for v in msg]
+    if isinstance(msg, np.generic):
+        return msg.item()
+    return msg
+
+
+def msg_from_distribution(step: int, vector, labels: tuple[str, ...]) -> dict:
+    """std_msgs/Float64MultiArray of one control step's distribution QP (/controller/distribution):
+    data = [step, then ``mm_controller.force_distribution.Distribution.vector``]; one layout dimension per
+    entry, ``active:<groups>`` and ``violation:<groups>`` of one entry per constraint group."""
+    sizes = [int(lab.count(",") + 1) if ":" in lab else 1 for lab in labels]
+    dims = [{"label": "step", "size": 1, "stride": 1}] + [{"label": lab, "size": n, "stride": n}
+                                                          for lab, n in zip(labels, sizes)]
+    return {"layout": {"dim": dims, "data_offset": 0}, "data": [float(step)] + [float(x) for x in vector]}

@@ -6,7 +6,8 @@ directory (``<run>/params/``), starts the recorder first (when recording) and th
 …`` does on a ROS install), sends each node's output to ``<run>/logs/``, watches them, and
 
 - at the end (every simulating node exited 0) stops the recorder and prints a summary: duration, real-time
-  factor, minimum stability margins per robot, maximum object utilization, the bag;
+  factor, minimum stability margins per robot, maximum object utilization, the run's health (what was
+  flagged, where and when; ``mm_sim.health``), the bag;
 - if a node fails, names it with the last line of its stderr and stops the rest cleanly (SIGINT, then
   SIGKILL after a grace period), exit status 1 — except the controller: without it the robots brake to a
   stop on their own (robot_sim's fault mode), so the run goes on to its end (exit status 1, with summary);
@@ -44,6 +45,7 @@ class LaunchResult:
     code: int
     run_dir: Path
     lines: list
+    flagged: bool = False      # the run's health flagged something (monitor.json)
 
 
 def _executable(exe: str) -> str:
@@ -194,7 +196,9 @@ def launch(scenario_path: Path | str, duration: float = 0.0, record: Path | None
     lines = summary_lines(sc, run_dir, record, wall, duration) if complete else []
     for line in lines:
         say(line)
-    return LaunchResult(code, run_dir, lines)
+    mon = run_dir / "monitor.json"
+    flagged = complete and mon.exists() and bool(json.loads(mon.read_text())["health"]["flags"])
+    return LaunchResult(code, run_dir, lines, flagged)
 
 
 def summary_lines(sc: Scenario, run_dir: Path, record: Path | None, wall: float, duration: float) -> list[str]:
@@ -223,6 +227,7 @@ def summary_lines(sc: Scenario, run_dir: Path, record: Path | None, wall: float,
             lines.append(f"  {e.name}: controller lost at t={r['fault_step'] * st.h:.3f} s, braked to a stop "
                          f"({r['rejected_commands']} commands rejected)")
     lines += [f"  event: {ev}" for ev in mon["events"]]
+    lines += mon["health"]["lines"]
     if record is not None:
         lines.append(f"  bag: {record}")
     return lines

@@ -4,7 +4,9 @@ Schema (version 2; files without ``object`` — the Example 1 ones — stay vali
 
     scenario: two_mm_beam            # name
     description: free text           # optional
-    duration: 5.0                    # [s] default run length (``--duration`` overrides)
+    duration: 5.0                    # [s] run length; optional with a lift or carry task (default: the
+                                     # task's own length; shorter than the task is refused); ``--duration``
+                                     # may cut a run short on purpose
     rates:
       physics_dt: 0.001              # [s] robot integrator step (RK4)
       substeps: 1                    # RK4 substeps per physics step
@@ -16,6 +18,8 @@ Schema (version 2; files without ``object`` — the Example 1 ones — stay vali
       pose: {xyz: [0.8, 0.0, 0.9], rpy: [0.0, 0.0, 1.5708]}   # world ← object [m, rad]
     coupling: cosim                  # in-process scheme: cosim (default) | monolithic | bare
     task: {type: hold}               # or {type: lift, height: 0.1, start: 0.5, duration: 2.0}  [m, s, s]
+                                     # lift / carry: goal_tolerance: {position: 0.02, orientation: 2.0}
+                                     # [m, deg]: the object's end pose counts as reached within these
     stability: {warn_fraction: 0.25, n_min_fraction: 0.10}   # optional: WARN below 25 % of a margin's
                                      # static value; N_min = 10 % of each wheel's static load
     robots:
@@ -50,7 +54,7 @@ Controller law for ``hold``: see ``mm_controller.low_level.ArmHold``.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 
 import numpy as np
@@ -134,6 +138,8 @@ class Task:
     path: tuple = ()                 # carry: ("straight", L) | ("turn", angle [rad, + left], radius [m])
     internal_force: float = 0.0      # carry: internal-force setpoint [N] (tension, > 0)
     constraints: tuple = ()          # carry: (group, on) of the distribution QP (default all on)
+    goal_position: float = 0.02      # lift / carry: the end pose is reached within this [m] …
+    goal_orientation: float = 2.0    # … and this [deg]
 
 
 @dataclass(frozen=True)
@@ -159,7 +165,7 @@ class RobotEntry:
 class Scenario:
     name: str
     source: str
-    duration: float
+    duration: float                  # [s] the run's own length (given, else the task's)
     physics_dt: float
     substeps: int
     publish_hz: float
@@ -171,6 +177,7 @@ class Scenario:
     task: Task = Task()
     warn_fraction: float = 0.25      # stability: WARN below this fraction of a margin's static value
     n_min_fraction: float = 0.10     # stability: N_min = this fraction of each wheel's static load
+    task_end: float | None = None    # [s] the task's own length (lift, carry); None: a hold, no end
 
 
 def _reference(r: Reader) -> Reference:
@@ -298,9 +305,12 @@ def _task(r: Reader | None) -> Task:
     if kind == "hold":
         r.finish()
         return Task()
+    tol = r.child("goal_tolerance", {})
+    goal = (tol.number("position", 0.02, positive=True), tol.number("orientation", 2.0, positive=True))
+    tol.finish()
     if kind == "lift":
         t = Task("lift", r.number("height"), r.number("start", 0.0, nonnegative=True),
-                 r.number("duration", positive=True))
+                 r.number("duration", positive=True), goal_position=goal[0], goal_orientation=goal[1])
     else:
         cons = r.child("constraints", {})
         from mm_controller.force_distribution import GROUPS as groups
@@ -314,7 +324,7 @@ def _task(r: Reader | None) -> Task:
         t = Task("carry", r.number("lift", 0.2), r.number("hold", 2.0, nonnegative=True),
                  r.number("lift_time", 2.0, positive=True), r.number("speed", 0.3, positive=True),
                  r.number("ramp", 2.0, positive=True), r.number("transition", 0.5, positive=True), _path(r),
-                 r.number("internal_force", 0.0), tuple(sorted(cons.data.items())))
+                 r.number("internal_force", 0.0), tuple(sorted(cons.data.items())), *goal)
         from mm_controller.trajectory import PathSpec, PlanarPath
 
         try:
@@ -334,7 +344,7 @@ def load_scenario(path: Path | str) -> Scenario:
     r = Reader(load_yaml(path), str(path))
     name = r.string("scenario")
     r.raw("description", None)
-    duration = r.number("duration", positive=True)
+    duration = r.number("duration", None, positive=True)
     rates = r.child("rates", {})
     dt = rates.number("physics_dt", 0.001, positive=True)
     sub = rates.raw("substeps", 1)
@@ -422,8 +432,64 @@ def load_scenario(path: Path | str) -> Scenario:
     if task.kind == "carry" and len({round(e.initial.yaw, 9) for e in robots}) != 1:
         raise ConfigError(str(path), "robots", "a carry formation needs every robot at the same initial yaw")
     r.finish()
-    return Scenario(name, str(path), duration, dt, sub, hz, tuple(robots), macro, control_hz, obj, coupling, task,
-                    warn_fraction, n_min_fraction)
+    sc = Scenario(name, str(path), duration, dt, sub, hz, tuple(robots), macro, control_hz, obj, coupling, task,
+                  warn_fraction, n_min_fraction)
+    end = task_length(sc)
+    if duration is None:
+        if end is None:
+            raise r.error("duration", "required: a scenario without a lift or carry task has no length of its own")
+        duration = end
+    elif end is not None and duration < end - 1e-9:
+        raise r.error("duration", f"{duration:g} s is shorter than the task ({end:.3f} s: {task_summary(sc)}); "
+                                  "leave duration out to run the task's own length")
+    return replace(sc, duration=duration, task_end=end)
+
+
+def task_length(sc: Scenario) -> float | None:
+    """The task's own length [s]: a lift's start + duration, a carry's hold + lift + drive + set-down (from
+    the path, the speeds and the formation geometry, as the controller runs it); None for a hold."""
+    if sc.task.kind == "lift":
+        return sc.task.start + sc.task.duration
+    if sc.task.kind == "carry":
+        return carry_task(sc).end_time
+    return None
+
+
+def task_summary(sc: Scenario) -> str:
+    """The task's phases and their lengths, for messages."""
+    task = sc.task
+    if task.kind == "lift":
+        return f"hold {task.start:g} s, lift {task.duration:g} s"
+    if task.kind == "carry":
+        c = carry_task(sc)
+        return (f"hold {c.hold:g} s, lift {c.lift_time:g} s, drive {c.carry_time:.3f} s, "
+                f"set down {c.lift_time:g} s")
+    return "hold, no end"
+
+
+def formation_start(sc: Scenario) -> tuple[list[np.ndarray], tuple[float, float, float]]:
+    """(rear-axle midpoints (2,) of every robot [m, world] — the drive axle of a differential drive —, the
+    formation frame F0 = (x, y, yaw): their mean and the common initial heading)."""
+    axles = []
+    for e in sc.robots:
+        ax = float(np.mean([w.position[0] for w in e.spec.wheels if w.kind == "fixed"]))
+        c, s_ = math.cos(e.initial.yaw), math.sin(e.initial.yaw)
+        axles.append(np.array([e.initial.x + c * ax, e.initial.y + s_ * ax]))
+    return axles, (*np.mean(axles, axis=0), float(sc.robots[0].initial.yaw))
+
+
+def carry_task(sc: Scenario):
+    """The carry task's timeline and object motion (``mm_controller.trajectory.CarryTask``) of a carry
+    scenario: the path from the formation frame's start, the object at its scenario pose."""
+    import pinocchio as pin
+
+    from mm_controller.trajectory import CarryTask, PathSpec, PlanarPath
+
+    task, oe = sc.task, sc.object
+    path = PlanarPath(PathSpec(task.path, task.transition))
+    R_o0 = pin.rpy.rpyToMatrix(*[float(a) for a in oe.rpy])
+    return CarryTask(path, np.asarray(oe.xyz, float), R_o0, formation_start(sc)[1], hold=task.start,
+                     lift=task.height, lift_time=task.duration, speed=task.speed, ramp=task.ramp)
 
 
 def initial_state(mm, entry: RobotEntry) -> tuple[np.ndarray, np.ndarray]:

@@ -26,10 +26,13 @@ from mm_object_fem.model import object_pose
 
 from mm_controller.stability import VECTOR_LABELS, StabilityReport, Thresholds, stability_margins
 
+from mm_controller.force_distribution import DISTRIBUTION_LABELS
+
 from .conversions import (DIAGNOSTIC_ARRAY, FLOAT64_MULTI_ARRAY, JOINT_STATE, MARKER_ARRAY, ODOMETRY, POSE_ARRAY,
-                          POSE_STAMPED, WRENCH_STAMPED, msg_from_diagnostics, msg_from_joint_state, msg_from_nodes,
-                          msg_from_object_markers, msg_from_odometry, msg_from_pose, msg_from_stability,
-                          msg_from_utilization, msg_from_wrench)
+                          POSE_STAMPED, WRENCH_STAMPED, msg_from_diagnostics, msg_from_distribution,
+                          msg_from_joint_state, msg_from_nodes, msg_from_object_markers, msg_from_odometry,
+                          msg_from_pose, msg_from_stability, msg_from_utilization, msg_from_wrench)
+from .health import RunHealth
 from .runner import joint_state_arrays
 from .scenario import Scenario
 from .team.assembly import build_team, smooth_step
@@ -50,18 +53,23 @@ class TeamResult:
     bag: Path | None
     t: list = field(default_factory=list)
     loads: list = field(default_factory=list)          # (m, 6) wrench of the object on each end effector
-    object_pose: list = field(default_factory=list)    # (p (3,), R (3,3))
+    object_pose: list = field(default_factory=list)    # (p (3,), R (3,3)): mass center, world ← object frame
     utilization: list = field(default_factory=list)    # max utilization
     energy_balance: list = field(default_factory=list)  # E(t) − E(0) − W_actuators(t) [J]
     tracking_error: list = field(default_factory=list)  # (position [m], orientation [rad]) vs the task
     stability: list = field(default_factory=list)      # per publish instant: [StabilityReport per robot]
     min_margins: dict = field(default_factory=dict)    # robot -> (min normal [N], min force angle, min ZMP margin)
     events: list = field(default_factory=list)         # "t=… s mmK: LEVEL: message"
+    health: RunHealth | None = None                    # what was flagged (utilization, QP, task)
 
 
-def topic_types(robot_names: list[str]) -> list[tuple[str, str]]:
-    """(topic, type) of every recorded topic of a team run (the in-process run and the node graph alike)."""
-    out = []
+DISTRIBUTION_TOPIC = "/controller/distribution"
+
+
+def topic_types(robot_names: list[str], controller: bool = False) -> list[tuple[str, str]]:
+    """(topic, type) of every recorded topic of a team run (the in-process run and the node graph alike);
+    ``controller``: a carry task's, with /controller/distribution."""
+    out = [(DISTRIBUTION_TOPIC, FLOAT64_MULTI_ARRAY)] if controller else []
     for name in robot_names:
         out += [(f"/{name}/odom", ODOMETRY), (f"/{name}/joint_states", JOINT_STATE),
                 (f"/{name}/grasp_wrench", WRENCH_STAMPED), (f"/{name}/stability", FLOAT64_MULTI_ARRAY)]
@@ -72,7 +80,7 @@ def topic_types(robot_names: list[str]) -> list[tuple[str, str]]:
 
 
 def _topics(writer, team: TeamSimulation) -> None:
-    for topic, kind in topic_types([r.name for r in team.robots]):
+    for topic, kind in topic_types([r.name for r in team.robots], team.controller is not None):
         writer.add_topic(topic, kind)
 
 
@@ -117,12 +125,12 @@ class Monitor:
 
 def desired_object_pose(scenario: Scenario, carry, p0: np.ndarray, R0: np.ndarray,
                         t: float) -> tuple[np.ndarray, np.ndarray]:
-    """The task's object pose at t (position; rotation relative to the reference): hold/lift from the start
-    pose (p0, R0), carry from the controller's task ``carry``."""
+    """The task's object pose at t in ``world`` (position [m]; rotation world ← object frame): hold/lift from
+    the start pose (p0, R0), carry from the controller's task ``carry``."""
     task = scenario.task
-    if carry is not None:  # the carry task's object frame (rotation relative to the reference pose)
+    if carry is not None:  # the carry task's object frame
         m = carry.object_motion(t)
-        return m.p, m.R @ carry.R_o0.T
+        return m.p, m.R
     if task.kind == "lift":
         return p0 + np.array([0.0, 0.0, task.height * smooth_step(t, task.start, task.duration)]), R0
     return p0, R0
@@ -143,8 +151,9 @@ def robot_messages(r, t_ns: int) -> list[tuple[str, dict]]:
             (f"/{r.name}/grasp_wrench", msg_from_wrench(t_ns, r.load))]
 
 
-def stability_messages(robots, reports, t_ns: int) -> list[tuple[str, dict]]:
-    """/mmK/stability of every robot and one /diagnostics array with a status per robot."""
+def stability_messages(robots, reports, t_ns: int, health: dict | None = None) -> list[tuple[str, dict]]:
+    """/mmK/stability of every robot and one /diagnostics array with a status per robot and the run's
+    ``object/health`` status (``health.RunHealth.status``)."""
     out, statuses = [], []
     for r, rep in zip(robots, reports):
         wheels = [wi.spec.name for wi in r.mm.wheels]
@@ -154,6 +163,8 @@ def stability_messages(robots, reports, t_ns: int) -> list[tuple[str, dict]]:
                   "force_angle_N_rad": f"{rep.force_angle:.3f}", "zmp_margin_m": f"{rep.zmp_margin:.4f}"}
         statuses.append({"level": rep.level, "name": f"{r.name}/stability", "hardware_id": r.name,
                          "message": "; ".join(rep.messages) or "margins OK", "values": values})
+    if health is not None:
+        statuses.append(health)
     return out + [("/diagnostics", msg_from_diagnostics(t_ns, statuses))]
 
 
@@ -179,11 +190,19 @@ def marker_geometry(obj) -> tuple[np.ndarray | None, float]:
     return faces, width
 
 
+def object_world_pose(obj, x: np.ndarray, R_nodes: np.ndarray | None) -> tuple[np.ndarray, np.ndarray]:
+    """The deformed object's frame in ``world``: its mass center [m] and orientation world ← object frame —
+    the best-fit rotation of the deformation (``object_pose``, relative to the placed reference) composed
+    with the rotation of the object's placement."""
+    p, R_fit = object_pose(obj, x, R_nodes)
+    return p, R_fit @ obj.pose[0]
+
+
 def object_sample(side):
-    """(utilization, (p, R)) of the object side now."""
+    """(utilization, (p, R) in world) of the object side now."""
     s, obj = side.state, side.integrator.obj
     return (utilization(obj, s.x, s.R, {g: w for g, w in zip(side.grasps, side.wrenches)}),
-            object_pose(obj, s.x, s.R))
+            object_world_pose(obj, s.x, s.R))
 
 
 def run_team(scenario: Scenario, duration: float | None = None, record: Path | None = None,
@@ -202,17 +221,27 @@ def run_team(scenario: Scenario, duration: float | None = None, record: Path | N
         _topics(writer, team)
     E0 = team.energy()
     res = TeamResult(scenario, team, duration, 0.0, Path(record) if record is not None else None)
+    res.health = RunHealth(scenario, n_steps * scenario.macro_step, team.task)
     control_every = team.robots[0].control_every
     start = time.perf_counter()
     monitor = Monitor(team, Thresholds(scenario.warn_fraction, scenario.n_min_fraction))
+    ctrl = team.controller
     try:
         for k in range(n_steps + 1):
             if k % control_every == 0 and k > 0:
                 monitor.update()
             if k % every == 0:
-                _sample(res, team, writer, E0, faces, width, monitor)
+                _sample(res, team, writer, E0, faces, width, monitor, last=k == n_steps)
             if k < n_steps:
                 team.step()
+                sol = ctrl.last_distribution if ctrl is not None and k % control_every == 0 else None
+                if sol is not None:
+                    res.health.distribution(k * scenario.macro_step, sol.least_violation, sol.violation)
+                    if writer is not None:
+                        writer.write(DISTRIBUTION_TOPIC, msg_from_distribution(k, sol.vector(), DISTRIBUTION_LABELS),
+                                     int(round(k * scenario.macro_step * 1e9)))
+        if n_steps % every:   # the last step is no publish instant: the task is judged at the last sample
+            res.health.finish(team.t, res.tracking_error[-1])
     finally:
         if writer is not None:
             writer.close()
@@ -222,7 +251,8 @@ def run_team(scenario: Scenario, duration: float | None = None, record: Path | N
     return res
 
 
-def _sample(res: TeamResult, team: TeamSimulation, writer, E0: float, faces, width: float, monitor) -> None:
+def _sample(res: TeamResult, team: TeamSimulation, writer, E0: float, faces, width: float, monitor,
+            last: bool = False) -> None:
     t = team.t
     t_ns = int(round(t * 1e9))
     side = team.object
@@ -237,10 +267,13 @@ def _sample(res: TeamResult, team: TeamSimulation, writer, E0: float, faces, wid
     err = tracking_error(p, R, pd, Rd)
     res.tracking_error.append(err)
     res.stability.append(list(monitor.latest))
+    res.health.utilization(t, util.max_value, util.grasps, util.elements)
+    if last:
+        res.health.finish(t, err)
     if writer is None:
         return
     msgs = [m for r in team.robots for m in robot_messages(r, t_ns)]
-    msgs += stability_messages(team.robots, monitor.latest, t_ns)
+    msgs += stability_messages(team.robots, monitor.latest, t_ns, res.health.status(t))
     msgs += object_messages(side, util, (p, R), (pd, Rd), err, faces, width, t_ns)
     for topic, msg in msgs:
         writer.write(topic, msg, t_ns)
@@ -276,6 +309,7 @@ def team_summary_lines(res: TeamResult) -> list[str]:
         lines.append(f"  distribution QP constraints that bound: {bound}")
     for ev in res.events:
         lines.append(f"  event: {ev}")
+    lines += res.health.lines()
     if res.bag is not None:
         lines.append(f"  bag: {res.bag}")
     return lines

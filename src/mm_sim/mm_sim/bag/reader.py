@@ -113,12 +113,15 @@ def bag_info(bag: Path | str) -> BagInfo:
                    st.message_count, ",".join(comp), len(summary.chunk_indexes), topics)
 
 
-def iter_messages(bag: Path | str) -> Iterator[tuple[str, str, int, bytes]]:
-    """(topic, type, log time ns, CDR bytes) of a complete bag, in log-time order."""
+def iter_messages(bag: Path | str, topics: list[str] | None = None,
+                  start_ns: int | None = None) -> Iterator[tuple[str, str, int, bytes]]:
+    """(topic, type, log time ns, CDR bytes) of a complete bag, in log-time order; only ``topics`` (default
+    all), only from log time ``start_ns`` on (default the start)."""
     info = bag_info(bag)   # validates: complete, not corrupt
     with open(info.mcap, "rb") as fh:
         try:
-            for schema, channel, message in make_reader(fh).iter_messages(log_time_order=True):
+            for schema, channel, message in make_reader(fh).iter_messages(topics=topics, start_time=start_ns,
+                                                                           log_time_order=True):
                 yield channel.topic, schema.name, message.log_time, message.data
         except (McapError, ValueError, EOFError) as err:
             raise BagError(f"{info.mcap}: corrupt MCAP ({err}); try mm bag recover") from None
@@ -186,24 +189,70 @@ def _flatten(prefix: str, value, out: dict) -> None:
         out[prefix] = value
 
 
+def layout_columns(dims: list[tuple[str, int]], n: int) -> list[str]:
+    """Column names of a std_msgs/*MultiArray's ``data`` (n values) from its layout's (label, size) dims, as
+    the project labels them (one dim per segment of a flat vector):
+
+    - ``name`` of size 1 → ``name``; of size k → ``name[0]`` … ``name[k-1]``;
+    - ``name:a,b,c`` of size 3 → ``name.a``, ``name.b``, ``name.c``;
+    - ``a,b`` of size 2 → ``a``, ``b``; ``step,p(3),R(9)`` of size 13 → ``step``, ``p[0]`` … ``R[8]``.
+
+    Data beyond the dims (or a layout that does not add up) gets ``data[i]``."""
+    import re
+
+    cols: list[str] = []
+    for label, size in dims:
+        label = label.strip() or "data"
+        head, _, names = label.partition(":")
+        parts = [x.strip() for x in names.split(",")] if names else []
+        items = [re.fullmatch(r"(.+?)(?:\((\d+)\))?", x.strip()) for x in label.split(",")]
+        if names and len(parts) == size:
+            cols += [f"{head}.{x}" for x in parts]
+        elif not names and "," in label and all(items) and \
+                sum(int(m.group(2) or 1) for m in items) == size:
+            for m in items:
+                k = int(m.group(2) or 1)
+                cols += [m.group(1)] if m.group(2) is None else [f"{m.group(1)}[{i}]" for i in range(k)]
+        elif size == 1:
+            cols.append(label)
+        else:
+            cols += [f"{label}[{i}]" for i in range(size)]
+    if len(cols) > n or len(set(cols)) != len(cols):
+        cols = []
+    return cols + [f"data[{i}]" for i in range(len(cols), n)]
+
+
+def _multiarray_row(decoded, row: dict) -> None:
+    """The data of a *MultiArray message as columns named by its layout (the layout itself not repeated)."""
+    dims = [(d.label, int(d.size)) for d in decoded.layout.dim]
+    data = list(decoded.data)
+    for name, v in zip(layout_columns(dims, len(data)), data):
+        row[name] = v
+
+
 def export_csv(bag: Path | str, topic: str, csv_path: Path | str) -> int:
-    """One CSV row per message of ``topic``: log time [s] and every field flattened (``a.b[2].c``); returns
-    the number of rows.  Messages of varying length (e.g. joint names) get the union of columns."""
+    """One CSV row per message of ``topic``: log time [s] and every field flattened (``a.b[2].c``); a
+    std_msgs/*MultiArray's data named by its layout labels (``layout_columns``); returns the number of rows.
+    Messages of varying length (e.g. joint names) get the union of columns."""
     import csv
 
     from mcap_ros2.decoder import DecoderFactory
 
     info = bag_info(bag)
-    names = {t.name for t in info.topics}
+    names = {t.name: t.type for t in info.topics}
     if topic not in names:
         raise BagError(f"{info.path}: --topic {topic}: not in the bag (topics: {', '.join(sorted(names))})")
+    multiarray = names[topic].startswith("std_msgs/msg/") and names[topic].endswith("MultiArray")
     factory = DecoderFactory()
     rows, columns = [], {"log_time_s": None}
     with open(info.mcap, "rb") as fh:
         reader = make_reader(fh, decoder_factories=[factory])
         for _, _, message, decoded in reader.iter_decoded_messages(topics=[topic], log_time_order=True):
             row = {"log_time_s": message.log_time * 1e-9}
-            _flatten("", decoded, row)
+            if multiarray:
+                _multiarray_row(decoded, row)
+            else:
+                _flatten("", decoded, row)
             for k in row:
                 columns.setdefault(k, None)
             rows.append(row)

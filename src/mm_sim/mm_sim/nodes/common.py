@@ -128,14 +128,21 @@ class Lockstep:
         self.inbox: dict[str, dict[int, np.ndarray]] = {}
         self._rng = random.Random()   # delays only: they must not (and do not) change any number
 
-    def subscribe(self, topic: str) -> None:
+    def subscribe(self, topic: str, counted: bool = False) -> None:
+        """Store every Float64MultiArray of ``topic`` by its step data[0] — or, ``counted``, by its arrival
+        index (0, 1, …: for topics without a step, in the publisher's order, which reliable QoS keeps)."""
         box = self.inbox.setdefault(topic, {})
+        arrivals = [0]
 
         def cb(msg, box=box):
             if self.delay_max:
                 time.sleep(self._rng.uniform(0.0, self.delay_max))
             x = np.frombuffer(msg.data, dtype=np.float64).copy() if len(msg.data) else np.zeros(0)
-            box[int(x[0])] = x
+            if counted:
+                box[arrivals[0]] = x
+                arrivals[0] += 1
+            else:
+                box[int(x[0])] = x
 
         self.node.create_subscription(Float64MultiArray, topic, cb, LOCKSTEP_QOS)
 

@@ -1,7 +1,8 @@
 """controller: the centralized augmented-object controller of a carry task (``ros2 run mm_sim controller
 --params-file F``): at every control step it takes every robot's /mmK/sim_state, computes the efforts
-(``mm_controller.team_control.CarryController``: eq. 23, the distribution QP, eq. 21) and answers each robot's
-/mmK/effort_command.
+(``mm_controller.team_control.CarryController``: eq. 23, the distribution QP, eq. 21), answers each robot's
+/mmK/effort_command and publishes the QP's outcome on /controller/distribution (a WARN in its log when the QP
+had no feasible solution and the least-violation one was commanded).
 
 Parameters: those of ``common.COMMON``, ``resume`` (join a running graph whose robots braked to a stop after
 the controller was lost: the carry goes on from where the team stands) and ``corrupt_from`` [s of sim time;
@@ -14,10 +15,14 @@ from pathlib import Path
 
 import numpy as np
 
+from mm_controller.force_distribution import DISTRIBUTION_LABELS
+
+from ..conversions import FLOAT64_MULTI_ARRAY, msg_from_distribution
 from ..graph import EFFORT_LABEL
 from ..team.exchange import effort_vector
-from .common import (ArrayPublisher, NodeStart, ParameterError, linger, run_node, subscribe_states, take_states,
-                     wait_for_subscribers)
+from ..team_runner import DISTRIBUTION_TOPIC
+from .common import (ArrayPublisher, DictPublisher, NodeStart, ParameterError, linger, run_node, subscribe_states,
+                     take_states, wait_for_subscribers)
 
 
 def main(args=None) -> None:
@@ -30,10 +35,12 @@ def main(args=None) -> None:
     robots = team.robots
     subscribe_states(lock, robots)
     efforts = [ArrayPublisher(node, f"/{r.name}/effort_command", EFFORT_LABEL) for r in robots]
-    wait_for_subscribers(lock, efforts, [1] * len(efforts))
+    qp = DictPublisher(node, DISTRIBUTION_TOPIC, FLOAT64_MULTI_ARRAY)   # the stability monitor's run health
+    wait_for_subscribers(lock, [*efforts, qp], [1] * len(efforts) + [1 + p["recording"]])
     first = 0
     if p["resume"]:   # join a running graph whose robots stopped without a controller
         first = _resume(lock, ctrl, robots, st)
+    infeasible = False
     for n in st.control_steps():
         if n < first:
             continue
@@ -43,9 +50,18 @@ def main(args=None) -> None:
             us = [np.full_like(u, np.nan) for u in us]
         for pub, u in zip(efforts, us):
             pub.publish(effort_vector(n, u))
+        sol = ctrl.last_distribution
+        qp.publish(msg_from_distribution(n, sol.vector(), DISTRIBUTION_LABELS))
+        if sol.least_violation != infeasible:
+            infeasible = sol.least_violation
+            log = node.get_logger()
+            (log.warning if infeasible else log.info)(
+                f"t = {n * st.h:.3f} s: distribution QP " + (f"infeasible, least-violation solution commanded "
+                                                             f"(scaled violation {sol.max_violation:.3g})"
+                                                             if infeasible else "feasible again"))
     if p["run_dir"]:
         (Path(p["run_dir"]) / "controller.json").write_text(json.dumps({"bound": ctrl.bound}))
-    linger(node, efforts)
+    linger(node, [*efforts, qp])
 
 
 def _resume(lock, ctrl, robots, st) -> int:

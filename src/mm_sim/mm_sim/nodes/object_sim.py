@@ -35,8 +35,11 @@ def main(args=None) -> None:
     types = dict(topic_types(names))
     user = {t: DictPublisher(node, t, k) for t, k in types.items() if t.startswith("/object/")}
     pubs, counts = list(loads), [1] * len(loads)
-    if p["recording"]:
-        pubs, counts = pubs + list(user.values()), counts + [1] * len(user)
+    for topic, pub in user.items():   # the stability monitor's run health reads utilization and tracking error
+        need = int(p["recording"]) + (topic in ("/object/utilization", "/object/tracking_error"))
+        if need:
+            pubs.append(pub)
+            counts.append(need)
     wait_for_subscribers(lock, pubs, counts)
     faces, width = marker_geometry(side.integrator.obj)
     util, (p0, R0) = object_sample(side)

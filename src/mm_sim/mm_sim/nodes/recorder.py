@@ -39,7 +39,7 @@ def main(args=None) -> None:
         except AssertionError:
             raise ParameterError(f"{where}: parameter 'topics': expected '/name:pkg/msg/Type,…', got {p['topics']!r}")
     else:
-        wanted = topic_types([e.name for e in sc.robots]) + [("/clock", "rosgraph_msgs/msg/Clock")]
+        wanted = topic_types([e.name for e in sc.robots], sc.task.kind == "carry") + [("/clock", "rosgraph_msgs/msg/Clock")]
     writer = BagWriter(p["output"], chunk_size=64 * 1024, flush_chunks=True)
     clock_ns = [0]
     stop = [False]

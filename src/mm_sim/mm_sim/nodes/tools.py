@@ -1,6 +1,10 @@
 """``mm topic list|echo|hz`` and ``mm bag play``: what ros2cli would give, on rclpy alone.
 
-Errors (topic not found, a bad bag) are one line, exit status 2 (the CLI prints ``mm: error: …``).
+Observers (``echo``, ``hz``) subscribe best-effort, keep-last: a slow terminal drops messages rather than
+slowing down the graph (a reliable publisher serves a best-effort subscriber without waiting for it).  They
+end with exit status 0 and a final line on Ctrl-C, after ``--count``, or when the topic has had no publisher
+for ``PUBLISHER_GONE`` s (the graph finished).  Errors (topic not found, a bad bag) are one line, exit status
+2 (the CLI prints ``mm: error: …``).
 """
 
 from __future__ import annotations
@@ -11,28 +15,27 @@ from pathlib import Path
 
 import numpy as np
 import rclpy
-from rclpy.executors import SingleThreadedExecutor
+from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
 from rclpy.node import Node
+from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
+from rclpy.signals import SignalHandlerOptions
 
 from mm_dynamics.errors import ConfigError
 
+from ..conversions import plain_from_message
 from .common import LOCKSTEP_QOS, message_class
 
+OBSERVER_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=10, reliability=ReliabilityPolicy.BEST_EFFORT,
+                          durability=DurabilityPolicy.VOLATILE)
+"""Best-effort, keep-last 10: every observer that is not the lock-step or the recorder."""
 
-def _to_plain(msg):
-    """An rclpy message as nested dicts and lists (for YAML)."""
-    if hasattr(msg, "get_fields_and_field_types"):
-        return {f: _to_plain(getattr(msg, f)) for f in msg.get_fields_and_field_types()}
-    if isinstance(msg, (list, tuple)) or hasattr(msg, "tolist") or type(msg).__name__ == "array":
-        return [_to_plain(v) for v in msg]
-    if isinstance(msg, (np.floating, np.integer)):
-        return msg.item()
-    return msg
+PUBLISHER_GONE = 2.0   # s without a publisher on the topic after which echo / hz end
 
 
 class _Tool:
     def __init__(self, name: str) -> None:
-        rclpy.init(args=None)
+        # no rclpy signal handler: Ctrl-C is a KeyboardInterrupt here, handled by each tool
+        rclpy.init(args=None, signal_handler_options=SignalHandlerOptions.NO)
         self.node = Node(name)
         self.ex = SingleThreadedExecutor()
         self.ex.add_node(self.node)
@@ -53,9 +56,28 @@ class _Tool:
                                   "ROS_DOMAIN_ID?)")
             self.ex.spin_once(timeout_sec=0.05)
 
+    def observe(self, topic: str, done) -> str:
+        """Spin until ``done()``, Ctrl-C, or no publisher on ``topic`` for PUBLISHER_GONE s; returns why."""
+        gone_since = None
+        try:
+            while not done():
+                self.ex.spin_once(timeout_sec=0.05)
+                now = time.monotonic()
+                if self.node.count_publishers(topic):
+                    gone_since = None
+                elif gone_since is None:
+                    gone_since = now
+                elif now - gone_since >= PUBLISHER_GONE:
+                    return f"no publisher for {PUBLISHER_GONE:g} s"
+            return "count reached"
+        except (KeyboardInterrupt, ExternalShutdownException):
+            return "interrupted"
+
     def close(self) -> None:
-        self.node.destroy_node()
-        rclpy.try_shutdown()
+        try:
+            self.node.destroy_node()
+        finally:
+            rclpy.try_shutdown()
 
 
 def topic_list(wait: float = 1.5) -> int:
@@ -64,26 +86,41 @@ def topic_list(wait: float = 1.5) -> int:
         tool.spin_for(wait)
         for name, types in sorted(tool.node.get_topic_names_and_types()):
             print(f"{name} [{', '.join(types)}]")
+    except (KeyboardInterrupt, ExternalShutdownException):
+        pass
     finally:
         tool.close()
     return 0
 
 
-def topic_echo(topic: str, count: int = 0, wait: float = 5.0) -> int:
+def echo_text(msg) -> str:
+    """One message as ``ros2 topic echo`` prints it: YAML of its plain data, then ``---``."""
     import yaml
 
+    return yaml.safe_dump(plain_from_message(msg), sort_keys=False, default_flow_style=None) + "---\n"
+
+
+def topic_echo(topic: str, count: int = 0, wait: float = 5.0) -> int:
+    """Print every message of ``topic`` as YAML; the final line (a YAML comment) says how many and why it
+    ended."""
     tool = _Tool("mm_topic_echo")
     seen = [0]
+    why = "interrupted"
     try:
-        cls = message_class(tool.topic_type(topic, wait))
-
-        def cb(msg):
-            seen[0] += 1
-            sys.stdout.write(yaml.safe_dump(_to_plain(msg), sort_keys=False, default_flow_style=None) + "---\n")
-            sys.stdout.flush()
-        tool.node.create_subscription(cls, topic, cb, LOCKSTEP_QOS)
-        while not count or seen[0] < count:
-            tool.ex.spin_once(timeout_sec=0.1)
+        try:
+            cls = message_class(tool.topic_type(topic, wait))
+        except KeyboardInterrupt:
+            cls = None
+        if cls is not None:
+            def cb(msg):
+                seen[0] += 1
+                sys.stdout.write(echo_text(msg))
+                sys.stdout.flush()
+            tool.node.create_subscription(cls, topic, cb, OBSERVER_QOS)
+            why = tool.observe(topic, lambda: bool(count) and seen[0] >= count)
+        print(f"# mm topic echo {topic}: {seen[0]} messages ({why})", flush=True)
+    except BrokenPipeError:      # e.g. `| head`: the reader is gone, nothing more to say
+        sys.stderr.close()
     finally:
         tool.close()
     return 0
@@ -94,41 +131,56 @@ def topic_hz(topic: str, window: int = 100, count: int = 0, wait: float = 5.0) -
     stamped types, in sim time (header stamps); ``count``: stop after that many rate reports."""
     tool = _Tool("mm_topic_hz")
     arrivals, stamps = [], []
-    reports = 0
+    state = {"reports": 0, "next": time.monotonic() + 1.0, "total": 0}
+    why = "interrupted"
     try:
-        msg_type = tool.topic_type(topic, wait)
-        cls = message_class(msg_type)
-        stamped = "header" in cls.get_fields_and_field_types()
+        try:
+            cls = message_class(tool.topic_type(topic, wait))
+        except KeyboardInterrupt:
+            cls = None
+        if cls is not None:
+            stamped = "header" in cls.get_fields_and_field_types()
 
-        def cb(msg):
-            arrivals.append(time.monotonic())
-            if stamped:
-                stamps.append(msg.header.stamp.sec + 1e-9 * msg.header.stamp.nanosec)
-            del arrivals[:-window], stamps[:-window]
-        tool.node.create_subscription(cls, topic, cb, LOCKSTEP_QOS)
-        next_report = time.monotonic() + 1.0
-        while not count or reports < count:
-            tool.ex.spin_once(timeout_sec=0.05)
-            if time.monotonic() >= next_report:
-                next_report += 1.0
+            def cb(msg):
+                state["total"] += 1
+                arrivals.append(time.monotonic())
+                if stamped:
+                    stamps.append(msg.header.stamp.sec + 1e-9 * msg.header.stamp.nanosec)
+                del arrivals[:-window], stamps[:-window]
+
+            def report() -> bool:
+                if time.monotonic() < state["next"]:
+                    return False
+                state["next"] += 1.0
                 if len(arrivals) > 1:
                     wall = (len(arrivals) - 1) / (arrivals[-1] - arrivals[0])
                     line = f"{topic}: {wall:.2f} Hz wall clock"
                     if len(stamps) > 1 and stamps[-1] > stamps[0]:
                         line += f", {(len(stamps) - 1) / (stamps[-1] - stamps[0]):.2f} Hz sim time"
                     print(line + f" (window {len(arrivals)})", flush=True)
-                    reports += 1
+                    state["reports"] += 1
                 else:
                     print(f"{topic}: no messages yet", flush=True)
+                return bool(count) and state["reports"] >= count
+            tool.node.create_subscription(cls, topic, cb, OBSERVER_QOS)
+            why = tool.observe(topic, report)
+        print(f"mm topic hz {topic}: {state['total']} messages ({why})", flush=True)
+    except BrokenPipeError:
+        sys.stderr.close()
     finally:
         tool.close()
     return 0
 
 
-def bag_play(bag: Path | str, rate: float = 1.0, wait: float = 1.0) -> int:
-    """Republish every message of ``bag`` (wire bytes unchanged) at its recorded time scaled by ``rate``,
-    with /clock carrying the recorded time (the recorded /clock itself is not replayed twice).  Waits
-    ``wait`` s for subscribers to match first; at the end, until every subscriber acknowledged."""
+def bag_play(bag: Path | str, rate: float = 1.0, wait: float = 1.0, topics: list[str] | None = None,
+             loop: bool = False, start_offset: float = 0.0) -> int:
+    """Republish the messages of ``bag`` (wire bytes unchanged) at their recorded times scaled by ``rate``,
+    with /clock carrying the recorded time (the recorded /clock itself is not replayed twice).
+
+    topics : only these (default: every topic of the bag); start_offset : s of bag time to skip from its
+    start; loop : start again at the end (until Ctrl-C; /clock jumps back at each start).  Waits ``wait`` s
+    for subscribers to match first; at the end, until every subscriber acknowledged.  Ctrl-C ends the replay
+    with its final line, exit status 0."""
     from rclpy.duration import Duration
     from rosgraph_msgs.msg import Clock
 
@@ -137,33 +189,52 @@ def bag_play(bag: Path | str, rate: float = 1.0, wait: float = 1.0) -> int:
     if not rate > 0:
         raise ConfigError("--rate", "--rate", "must be positive")
     info = bag_info(bag)   # BagError for a truncated or corrupt bag, before any publishing
+    names = [t.name for t in info.topics]
+    chosen = [t for t in names if t != "/clock"] if not topics else list(topics)
+    for t in chosen:
+        if t not in names:
+            raise ConfigError(str(info.path), "--topics", f"{t}: not in the bag (topics: {', '.join(names)})")
+    span = (info.end_ns - info.start_ns) * 1e-9
+    if not 0.0 <= start_offset <= span:
+        raise ConfigError(str(info.path), "--start-offset", f"{start_offset:g} s is outside the bag's "
+                          f"0 … {span:.3f} s")
+    start_ns = info.start_ns + int(round(start_offset * 1e9))
+    chosen = [t for t in chosen if t != "/clock"]
+    types = {t.name: t.type for t in info.topics}
     tool = _Tool("mm_bag_play")
+    played, passes = 0, 0
+    lateness: list[float] = []
+    why = "end of bag"
     try:
-        pubs = {t.name: tool.node.create_publisher(message_class(t.type), t.name, LOCKSTEP_QOS)
-                for t in info.topics if t.name != "/clock"}
+        pubs = {t: tool.node.create_publisher(message_class(types[t]), t, LOCKSTEP_QOS) for t in chosen}
         clock = tool.node.create_publisher(Clock, "/clock", LOCKSTEP_QOS)
         tool.spin_for(wait)
-        tick, last = Clock(), None
-        t0 = time.monotonic()
-        lateness = []
-        for topic, _, t_ns, data in iter_messages(bag):
-            if topic == "/clock":
-                continue
-            target = t0 + (t_ns - info.start_ns) * 1e-9 / rate
-            delay = target - time.monotonic()
-            if delay > 0:
-                time.sleep(delay)
-            lateness.append(time.monotonic() - target)
-            if t_ns != last:
-                tick.clock.sec, tick.clock.nanosec = t_ns // 1_000_000_000, t_ns % 1_000_000_000
-                clock.publish(tick)
-                last = t_ns
-            pubs[topic].publish(bytes(data))
+        tick = Clock()
+        while True:
+            t0, last = time.monotonic(), None
+            for topic, _, t_ns, data in iter_messages(bag, topics=chosen, start_ns=start_ns):
+                target = t0 + (t_ns - start_ns) * 1e-9 / rate
+                delay = target - time.monotonic()
+                if delay > 0:
+                    time.sleep(delay)
+                lateness.append(time.monotonic() - target)
+                if t_ns != last:
+                    tick.clock.sec, tick.clock.nanosec = t_ns // 1_000_000_000, t_ns % 1_000_000_000
+                    clock.publish(tick)
+                    last = t_ns
+                pubs[topic].publish(bytes(data))
+                played += 1
+            passes += 1
+            if not loop:
+                break
         for p in [*pubs.values(), clock]:
             p.wait_for_all_acked(Duration(seconds=10.0))
-        late = 1e3 * np.asarray(lateness)
-        print(f"played {len(lateness)} messages of {info.path} at rate {rate:g}: lateness median "
-              f"{np.median(late):.2f} ms, p99 {np.percentile(late, 99):.2f} ms, max {late.max():.2f} ms")
+    except (KeyboardInterrupt, ExternalShutdownException):
+        why = "interrupted"
     finally:
         tool.close()
+    late = 1e3 * np.asarray(lateness) if lateness else np.zeros(1)
+    print(f"played {played} messages of {info.path} ({passes} full passes, {why}) at rate {rate:g}: lateness "
+          f"median {np.median(late):.2f} ms, p99 {np.percentile(late, 99):.2f} ms, max {late.max():.2f} ms",
+          flush=True)
     return 0

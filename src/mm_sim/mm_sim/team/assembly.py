@@ -25,7 +25,7 @@ from mm_object_fem.config import load_object_spec
 from mm_object_fem.dynamics import GeneralizedAlpha, GraspMotion
 from mm_object_fem.model import build_object
 
-from ..scenario import Scenario, Task, initial_state
+from ..scenario import Scenario, Task, carry_task, formation_start, initial_state
 from .coupled import TeamSimulation
 from .object_side import ObjectSide
 from .robot_side import RobotSide
@@ -52,6 +52,47 @@ class JointProfile:
         if self.task.kind == "hold":
             return self.q0
         return self.q0 + smooth_step(t, self.task.start, self.task.duration) * self.dq
+
+
+STATIC_MOVE_FRACTION = 0.05   # the static start may move the object by at most this share of its size
+
+
+def check_static_start(scenario: Scenario, obj, s0, G0: dict) -> None:
+    """Refuse a static start no run should begin from (ConfigError naming the scenario and ``object.file``):
+
+    - the equilibrium under gravity moves a node of the object by more than STATIC_MOVE_FRACTION of the
+      object's largest dimension (a material meant in other units, e.g. ``young: 0.5`` for 0.5e9 Pa);
+    - a node ends below the ground plane z = 0;
+    - a grasp's static load exceeds the object's grasp-force limit, or any utilization (grasp force or von
+      Mises, ``mm_object_fem.limits.utilization``) exceeds 1: the object cannot even be held."""
+    from mm_object_fem.limits import utilization
+
+    src, name = scenario.source, scenario.object.path.name
+    x0 = obj.nodes0
+    size = float((x0.max(axis=0) - x0.min(axis=0)).max())
+    move = np.linalg.norm(s0.x - x0, axis=1)
+    k = int(np.argmax(move))
+    if move[k] > STATIC_MOVE_FRACTION * size:
+        mat = obj.spec.material
+        raise ConfigError(src, "object.file", f"{name}: the static start moves node {k} of the object by "
+                          f"{move[k]:.4g} m under its weight, more than {100 * STATIC_MOVE_FRACTION:g} % of its "
+                          f"largest dimension ({size:.3g} m): too soft for its grasps (material.young = "
+                          f"{mat.young:.4g} Pa)")
+    low = int(np.argmin(s0.x[:, 2]))
+    if s0.x[low, 2] < 0.0:
+        raise ConfigError(src, "object.pose", f"node {low} of {name} is {-s0.x[low, 2]:.4g} m below the ground "
+                          "(z = 0) at the static start")
+    limit = obj.spec.limits.grasp_force
+    for g, w in G0.items():  # holding the object at all must respect its grasp-force limit
+        if limit is not None and np.linalg.norm(w[:3]) > limit:
+            raise ConfigError(src, "object.file",
+                              f"the static load at grasp {g!r} ({np.linalg.norm(w[:3]):.1f} N) exceeds the "
+                              f"object's grasp-force limit ({limit} N): limits and task contradict")
+    util = utilization(obj, s0.x, s0.R, G0)
+    if util.max_value > 1.0:
+        raise ConfigError(src, "object.file", f"{name}: utilization {util.max_value:.3f} > 1 at the static start "
+                          f"({util.max_where}): the object cannot be held as placed (limits.von_mises = "
+                          f"{obj.spec.limits.von_mises} Pa)")
 
 
 def build_team(scenario: Scenario, scheme: str | None = None, *, lossless: bool = False,
@@ -96,7 +137,12 @@ def build_team(scenario: Scenario, scheme: str | None = None, *, lossless: bool 
     tol = object_tol if object_tol is not None else (1e-10 if scheme == "monolithic" else 1e-7)
     ga = GeneralizedAlpha(obj, scenario.macro_step, grasped=regions, tol=tol)
     frames = {g: GraspMotion(obj.grasp_points[g], np.eye(3), *(np.zeros(3),) * 4) for g in regions}
-    s0, G0 = ga.static_state(frames)
+    try:
+        s0, G0 = ga.static_state(frames)
+    except FloatingPointError as exc:
+        raise ConfigError(src, "object.file", f"{oe.path.name}: no static start: {exc} (material and grasps "
+                          "cannot hold the object)") from None
+    check_static_start(scenario, obj, s0, G0)
     if scenario.task.kind == "carry":
         return _carry_team(scenario, scheme, obj, ga, s0, G0, setups, substeps, control_every)
     robots = []
@@ -118,32 +164,23 @@ def _carry_team(scenario: Scenario, scheme: str, obj, ga, s0, G0, setups, subste
     """Free (unbraked) bases driven by the centralized augmented-object controller along the task's path."""
     from mm_controller.team_control import CarryController, DistributionSettings, RobotTaskFrame
     from mm_dynamics.dynamics import actuator_names
-    from mm_controller.trajectory import CarryTask, PathSpec, PlanarPath
     from mm_dynamics.dynamics import ee_motion
     from mm_object_fem.grasp import condensed_at_grasps
 
     task = scenario.task
     R_o0, p_o0 = obj.pose
-    limit = obj.spec.limits.grasp_force
-    for g, w in G0.items():  # holding the object at all must respect its grasp-force limit
-        if limit is not None and np.linalg.norm(w[:3]) > limit:
-            raise ConfigError(scenario.source, "object.file",
-                              f"the static load at grasp {g!r} ({np.linalg.norm(w[:3]):.1f} N) exceeds the "
-                              f"object's grasp-force limit ({limit} N): limits and task contradict")
     regions = [e.grasp.region for e, *_ in setups]
-    frames, axles = [], []
+    carry = carry_task(scenario)
+    axles, F0 = formation_start(scenario)   # rear axle (car-like) / drive axle (differential) midpoints
+    frames = []
     for e, mm, q, eta, _, _ in setups:
         fixed = [w for w in e.spec.wheels if w.kind == "fixed"]
         steered = [w for w in e.spec.wheels if w.kind == "steered"]
-        ax = float(np.mean([w.position[0] for w in fixed]))  # rear axle (car-like) / drive axle (differential)
-        c, sn = math.cos(q[2]), math.sin(q[2])
-        axles.append(np.array([q[0] + c * ax, q[1] + sn * ax]))
+        ax = float(np.mean([w.position[0] for w in fixed]))
         ee = ee_motion(mm, q, eta)
         wheelbase = float(np.mean([w.position[0] for w in steered])) - ax if steered else 0.0
         frames.append((e, mm, q, ax, wheelbase, ee))
-    yaw0 = float(setups[0][2][2])
-    F0 = (*np.mean(axles, axis=0), yaw0)
-    RF0T = rpy_matrix((0.0, 0.0, yaw0)).T
+    RF0T = rpy_matrix((0.0, 0.0, F0[2])).T
     robots_cfg, p_ref, R_ref = [], [], []
     for (e, mm, q, ax, wheelbase, ee), axle in zip(frames, axles):
         u_max = np.full(len(actuator_names(mm)), np.inf)
@@ -159,9 +196,6 @@ def _carry_team(scenario: Scenario, scheme: str, obj, ga, s0, G0, setups, subste
     order = np.concatenate([np.arange(6 * cond.names.index(g), 6 * cond.names.index(g) + 6) for g in regions])
     M0, C0, K0 = (X[np.ix_(order, order)] for X in (cond.M0, cond.C0, cond.K0))
     f_g = np.column_stack([np.asarray(cond.Psi.T @ obj.gravity_force(e)).ravel()[order] for e in np.eye(3)])
-    path = PlanarPath(PathSpec(task.path, task.transition))
-    carry = CarryTask(path, p_o0, R_o0, F0, hold=task.start, lift=task.height, lift_time=task.duration,
-                      speed=task.speed, ramp=task.ramp)
     dist = DistributionSettings(n_min_fraction=scenario.n_min_fraction, grasp_force_limit=obj.spec.limits.grasp_force,
                                 internal_force=task.internal_force, enabled=dict(task.constraints))
     stress = None
