@@ -4,6 +4,7 @@ play / topic echo / hz without ros2cli, one-line errors for damaged bags."""
 from __future__ import annotations
 
 import os
+import re
 import signal
 import subprocess
 import sys
@@ -176,3 +177,153 @@ pickle.dump(got, open(sys.argv[2], "wb"))
             assert np.median(np.abs(err)) < 0.005 and np.percentile(np.abs(err), 90) < 0.02, np.abs(err).max()
     assert "Hz sim time" in hz_out and "100.00 Hz sim time" in hz_out, hz_out
     assert echo_out.count("---") == 2 and "position:" in echo_out
+
+
+def test_echo_prints_every_recorded_type_as_plain_yaml(bag):
+    """The first message of every topic of a graph bag (each type the project publishes), deserialized by
+    rclpy as a subscriber gets it, printed by ``mm topic echo``'s formatter: valid YAML of plain values —
+    fixed arrays (covariances) as lists of floats, the diagnostic level byte as an integer."""
+    import yaml
+    from rclpy.serialization import deserialize_message
+    from rosbags.highlevel import AnyReader
+
+    from mm_sim.nodes.common import message_class
+    from mm_sim.nodes.tools import echo_text
+
+    seen = {}
+    with AnyReader([bag]) as reader:
+        for c in reader.connections:
+            _, _, raw = next(reader.messages(connections=[c]))
+            msg = deserialize_message(bytes(raw), message_class(c.msgtype))
+            text = echo_text(msg)
+            assert text.endswith("---\n") and "!!" not in text, (c.topic, text[:300])
+            seen[c.topic] = yaml.safe_load(text.removesuffix("---\n"))
+    assert {"/controller/distribution", "/clock", "/object/markers", "/mm1/joint_states"} <= set(seen)
+    cov = seen["/mm1/odom"]["pose"]["covariance"]
+    assert len(cov) == 36 and all(isinstance(v, float) for v in cov)
+    levels = [s["level"] for s in seen["/diagnostics"]["status"]]
+    assert levels == [0, 0, 0] and [s["name"] for s in seen["/diagnostics"]["status"]][-1] == "object/health"
+    assert seen["/object/markers"]["markers"][0]["type"] == 5 and len(seen["/object/markers"]["markers"][0]["points"]) == 80
+    assert seen["/controller/distribution"]["layout"]["dim"][0]["label"] == "step"
+
+
+def test_echo_of_every_topic_during_play_and_the_end_when_the_publisher_goes(bag, tmp_path):
+    """``mm topic echo T --count 1`` on every topic of the bag while ``mm bag play`` runs: each prints one
+    message and exits 0 with its final line; one without --count ends 2 s after the player is gone."""
+    from rosbags.highlevel import AnyReader
+
+    with AnyReader([bag]) as reader:
+        topics = sorted({c.topic for c in reader.connections})
+    echoes = {t: subprocess.Popen([MM, "topic", "echo", t, "--count", "1", "--wait", "60"], stdout=subprocess.PIPE,
+                                  stderr=subprocess.PIPE, text=True) for t in topics}
+    open_ended = subprocess.Popen([MM, "topic", "echo", "/object/utilization", "--wait", "60"], stdout=subprocess.PIPE,
+                                  stderr=subprocess.PIPE, text=True)
+    time.sleep(4.0)
+    play = subprocess.run([MM, "bag", "play", str(bag), "--rate", "1", "--wait", "3"], capture_output=True, text=True,
+                          timeout=120)
+    assert play.returncode == 0, play.stderr
+    for t, p in echoes.items():
+        out, err = p.communicate(timeout=60)
+        assert p.returncode == 0 and out.count("---\n") == 1, (t, out[-500:], err)
+        assert out.rstrip().endswith(f"# mm topic echo {t}: 1 messages (count reached)"), (t, out[-200:])
+    out, err = open_ended.communicate(timeout=60)
+    assert open_ended.returncode == 0 and "Traceback" not in err, err
+    assert out.rstrip().splitlines()[-1].startswith("# mm topic echo /object/utilization: ")
+    assert out.rstrip().endswith("messages (no publisher for 2 s)") and out.count("---\n") > 10
+
+
+def test_echo_and_hz_live_on_the_graph_and_ctrl_c(tmp_path):
+    """During a graph run: echo of /rosout, /diagnostics, /mm2/odom and hz of /object/pose end by themselves
+    (exit 0) when the graph is gone; an echo stopped with Ctrl-C exits 0 with its final line."""
+    run = tmp_path / "run"
+    tools = {t: subprocess.Popen([MM, "topic", "echo", t, "--wait", "120"], stdout=subprocess.PIPE,
+                                 stderr=subprocess.PIPE, text=True) for t in ("/rosout", "/diagnostics", "/mm2/odom")}
+    hz = subprocess.Popen([MM, "topic", "hz", "/object/pose", "--wait", "120"], stdout=subprocess.PIPE,
+                          stderr=subprocess.PIPE, text=True)
+    log = tmp_path / "stopped.txt"
+    stopped = subprocess.Popen([MM, "topic", "echo", "/mm1/joint_states", "--wait", "120"], stdout=open(log, "w"),
+                               stderr=subprocess.PIPE, text=True)
+    launch = subprocess.Popen([MM, "launch", str(BEAM), "--duration", "3.0", "--run-dir", str(run)],
+                              stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+    deadline = time.monotonic() + 300
+    while time.monotonic() < deadline and log.read_text().count("---") < 3:   # the graph is stepping
+        time.sleep(0.1)
+    assert launch.poll() is None
+    stopped.send_signal(signal.SIGINT)
+    _, err = stopped.communicate(timeout=30)
+    out = log.read_text()
+    assert stopped.returncode == 0 and out.rstrip().endswith("messages (interrupted)"), (out[-300:], err)
+    assert "---\n" in out
+    text, _ = launch.communicate(timeout=600)
+    assert launch.returncode == 0, text
+    for t, p in tools.items():
+        out, err = p.communicate(timeout=60)
+        assert p.returncode == 0 and "Traceback" not in err, (t, err)
+        assert out.rstrip().endswith("messages (no publisher for 2 s)"), (t, out[-300:])
+        assert t == "/rosout" or "---\n" in out     # the nodes log nothing in a run without trouble
+    out, err = hz.communicate(timeout=60)
+    assert hz.returncode == 0 and "Hz sim time" in out and out.rstrip().endswith("(no publisher for 2 s)"), out + err
+
+
+def test_export_names_array_columns_from_the_layout(bag, tmp_path):
+    import csv as csvmod
+
+    cols = {}
+    for topic in ("/object/utilization", "/mm1/stability", "/object/tracking_error", "/controller/distribution"):
+        path = tmp_path / (topic.strip("/").replace("/", "_") + ".csv")
+        res = subprocess.run([MM, "bag", "export", str(bag), "--topic", topic, "--csv", str(path)], capture_output=True,
+                             text=True)
+        assert res.returncode == 0, res.stderr
+        rows = list(csvmod.DictReader(open(path)))
+        assert len(rows) > 10
+        cols[topic] = list(rows[0])
+        assert not any(c.startswith("layout") or c.startswith("data[") for c in cols[topic]), cols[topic]
+    assert cols["/object/utilization"][:4] == ["log_time_s", "max", "grasps.left", "grasps.right"]
+    assert cols["/object/utilization"][4] == "elements[0]" and len(cols["/object/utilization"]) == 4 + 40
+    assert cols["/object/tracking_error"] == ["log_time_s", "position_m", "orientation_rad"]
+    assert "normal_forces.front" in cols["/mm1/stability"] and "zmp_margin" in cols["/mm1/stability"]
+    assert cols["/controller/distribution"][:3] == ["log_time_s", "step", "max_violation"]
+    assert "violation.friction" in cols["/controller/distribution"]
+
+
+def test_play_topics_start_offset_and_loop(bag, tmp_path):
+    """--topics and --start-offset: only /mm1/odom from 0.3 s on; --loop: again from the start until Ctrl-C
+    (exit 0, final line); a topic not in the bag is one line, exit 2."""
+    script = tmp_path / "count.py"
+    script.write_text('''
+import sys, time, rclpy
+from rclpy.node import Node
+from nav_msgs.msg import Odometry
+from geometry_msgs.msg import PoseStamped
+from mm_sim.nodes.common import LOCKSTEP_QOS
+rclpy.init()
+node = Node("counter")
+got = {"/mm1/odom": [], "/object/pose": []}
+for topic, cls in (("/mm1/odom", Odometry), ("/object/pose", PoseStamped)):
+    node.create_subscription(cls, topic, lambda m, topic=topic: got[topic].append(
+        m.header.stamp.sec + 1e-9 * m.header.stamp.nanosec), LOCKSTEP_QOS)
+end = time.monotonic() + float(sys.argv[1])
+while time.monotonic() < end:
+    rclpy.spin_once(node, timeout_sec=0.05)
+print(len(got["/mm1/odom"]), len(got["/object/pose"]), min(got["/mm1/odom"], default=-1))
+''')
+    sub = subprocess.Popen([sys.executable, str(script), "14"], stdout=subprocess.PIPE, text=True)
+    time.sleep(3.0)
+    play = subprocess.run([MM, "bag", "play", str(bag), "--topics", "/mm1/odom", "--start-offset", "0.3",
+                           "--wait", "2"], capture_output=True, text=True, timeout=60)
+    assert play.returncode == 0, play.stderr
+    n_odom, n_pose, first = sub.communicate(timeout=60)[0].split()
+    assert int(n_odom) == 31 and int(n_pose) == 0 and float(first) == pytest.approx(0.3)
+    sub = subprocess.Popen([sys.executable, str(script), "12"], stdout=subprocess.PIPE, text=True)
+    time.sleep(3.0)
+    loop = subprocess.Popen([MM, "bag", "play", str(bag), "--loop", "--rate", "2", "--wait", "2"],
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    time.sleep(6.0)   # 2 s to match, then 0.3 s per pass
+    loop.send_signal(signal.SIGINT)
+    out, err = loop.communicate(timeout=30)
+    assert loop.returncode == 0 and "full passes, interrupted" in out, out + err
+    passes = int(re.search(r"\((\d+) full passes", out).group(1))
+    n_odom = int(sub.communicate(timeout=60)[0].split()[0])
+    assert passes >= 3 and n_odom >= 61 * passes, (passes, n_odom)
+    bad = subprocess.run([MM, "bag", "play", str(bag), "--topics", "/nope"], capture_output=True, text=True)
+    assert bad.returncode == 2 and len(bad.stderr.strip().splitlines()) == 1 and "/nope: not in the bag" in bad.stderr

@@ -48,6 +48,8 @@ def test_carry_follows_the_path_and_sets_down(carry_run):
     # each base turned by 90° too, driving on its wheels
     for r in res.team.robots:
         assert np.degrees(r.q[2]) == pytest.approx(90.0, abs=3.0)
+    # the run's health: nothing flagged, the task judged finished at the scenario's end
+    assert not res.health.flagged and any("task finished" in ln for ln in res.health.lines())
 
 
 def test_carry_keeps_utilization_and_margins(carry_run):

@@ -61,7 +61,7 @@ def test_graph_equals_the_in_process_cosimulation(graph_run):
     from mm_sim.team_runner import run_team
 
     base, _ = graph_run
-    res = run_team(load_scenario(BEAM), duration=DURATION)
+    res = run_team(load_scenario(BEAM), duration=DURATION, record=base / "inproc")
     g = _states(base / "run", ["mm1", "mm2"])
     for r in res.team.robots:
         for key, val in (("q", r.q), ("eta", r.eta), ("eta_dot", r.eta_dot), ("u", r.u), ("load", r.load)):
@@ -72,6 +72,17 @@ def test_graph_equals_the_in_process_cosimulation(graph_run):
     mon = json.loads((base / "run" / "monitor.json").read_text())
     for name, mins in res.min_margins.items():
         assert mon["min_margins"][name] == list(mins)
+    assert mon["health"] == json.loads(json.dumps(res.health.to_dict()))
+    # the statuses (robots' margins and the run's object/health) and the QP's outcome, message by message
+    from rosbags.highlevel import AnyReader
+
+    def messages(bag, topic):   # decoded (the wire adds CDR's trailing alignment padding)
+        with AnyReader([bag]) as reader:
+            conns = [c for c in reader.connections if c.topic == topic]
+            return [repr(reader.deserialize(raw, c.msgtype)) for c, _, raw in reader.messages(connections=conns)]
+    for topic in ("/diagnostics", "/controller/distribution"):
+        graph, inproc = messages(base / "bag", topic), messages(base / "inproc", topic)
+        assert len(graph) == len(inproc) > 50 and graph == inproc, topic
     # the object really moved: the tension ramp stretched the beam
     assert np.abs(s.x - res.team.object.integrator.obj.nodes0).max() > 1e-6
 
@@ -91,6 +102,7 @@ def test_graph_recording_is_a_rosbag2_bag(graph_run):
                   "/diagnostics"):
         assert counts[topic] == samples, (topic, counts.get(topic))
     assert counts["/clock"] == int(round(DURATION / 0.005))
+    assert counts["/controller/distribution"] == int(round(DURATION / 0.005))   # every control step
     assert msgs[-1].header.stamp.sec * 10**9 + msgs[-1].header.stamp.nanosec == int(DURATION * 1e9)
     assert msgs[0].child_frame_id == "mm1/base_link"
 

@@ -82,6 +82,7 @@ class RobotLimits:
     W0: np.ndarray              # (6,) the load the linearization is about
 
 
+MAX_ITER = 2000        # proxsuite iterations per solve
 VIOLATION_TOL = 1e-6   # a returned solution violating a row by more than this share of its scale is flagged
 
 
@@ -142,6 +143,10 @@ def _solve(H, g, C, u) -> tuple[np.ndarray, str]:
     qp.settings.eps_primal_inf = 1e-12
     qp.settings.eps_dual_inf = 1e-12
     qp.settings.initial_guess = proxsuite.proxqp.InitialGuess.NO_INITIAL_GUESS
+    # with infeasibility detection that strict, an infeasible problem runs to max_iter (default 10⁴, seconds
+    # per solve): feasible ones of the shipped scenarios need ≤ 170 iterations; an unconverged result is
+    # caught by the violation check of ``distribute``
+    qp.settings.max_iter = MAX_ITER
     qp.init(H, g, None, None, C if len(u) else None, -1e20 * np.ones(len(u)) if len(u) else None,
             u if len(u) else None)
     qp.solve()

@@ -72,6 +72,7 @@ class RunHealth:
         self.scenario, self.duration, self.carry = scenario, float(duration), carry
         self.flags: dict[str, Flag] = {}
         self.current: dict[str, tuple[int, str]] = {}    # kind -> (level, message) holding now
+        self.period: dict[str, tuple[float, str]] = {}   # QP conditions since the last status: (value, message)
         self.utilization_now = self.utilization_max = 0.0
         self.violation_now = 0.0
         self.end_line = ""
@@ -105,10 +106,11 @@ class RunHealth:
             worst = max(GROUPS, key=lambda g: violation.get(g, 0.0))
             where = f"{worst} constraints"
             self._flag("distribution", 1, t, self.violation_now, where)
-            self.current["distribution"] = (1, f"distribution QP infeasible: least-violation solution commanded "
-                                               f"({where} violated by {self.violation_now:.3g} of their scale)")
-        else:
-            self.current.pop("distribution", None)
+            old = self.period.get("distribution")
+            if old is None or self.violation_now > old[0]:   # the worst since the last status
+                self.period["distribution"] = (self.violation_now, f"distribution QP infeasible: least-violation "
+                                               f"solution commanded ({where} violated by {self.violation_now:.3g} "
+                                               "of their scale)")
 
     def finish(self, t: float, tracking_error: tuple[float, float]) -> None:
         """The run's last sample at t [s] with the object's error against the task's pose there."""
@@ -149,9 +151,13 @@ class RunHealth:
         return bool(self.flags)
 
     def status(self, t: float) -> dict:
-        """The ``object/health`` DiagnosticStatus (as a dict of ``conversions.msg_from_diagnostics``) now."""
-        level = max((lv for lv, _ in self.current.values()), default=0)
-        message = "; ".join(msg for _, msg in self.current.values()) or "OK"
+        """The ``object/health`` DiagnosticStatus (as a dict of ``conversions.msg_from_diagnostics``) at a
+        publish instant: the object now, the distribution QP over the control steps since the last status."""
+        now = dict(self.current)
+        if "distribution" in self.period:
+            now["distribution"] = (1, self.period.pop("distribution")[1])
+        level = max((lv for lv, _ in now.values()), default=0)
+        message = "; ".join(msg for _, msg in now.values()) or "OK"
         values = {"task_phase": self.phase(t), "utilization": f"{self.utilization_now:.4f}",
                   "utilization_max": f"{self.utilization_max:.4f}",
                   "qp_max_violation": f"{self.violation_now:.3g}",

@@ -109,6 +109,9 @@ def launch(scenario_path: Path | str, duration: float = 0.0, record: Path | None
     sc = load_scenario(scenario_path)
     if sc.object is None:
         raise ConfigError(str(scenario_path), "object", "mm launch runs team scenarios (robots + an object)")
+    from .team.assembly import static_start
+
+    static_start(sc)   # refuse a start no run should begin from before any node runs (exit 2, file and key)
     if record is not None:
         record = Path(record).resolve()
         if record.exists() and any(record.iterdir()):

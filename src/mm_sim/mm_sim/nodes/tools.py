@@ -30,6 +30,7 @@ OBSERVER_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=10, reliability
 """Best-effort, keep-last 10: every observer that is not the lock-step or the recorder."""
 
 PUBLISHER_GONE = 2.0   # s without a publisher on the topic after which echo / hz end
+OBSERVER_PREFIX = "mm_topic_"   # node names of the observers (not counted as publishers)
 
 
 class _Tool:
@@ -56,15 +57,25 @@ class _Tool:
                                   "ROS_DOMAIN_ID?)")
             self.ex.spin_once(timeout_sec=0.05)
 
-    def observe(self, topic: str, done) -> str:
-        """Spin until ``done()``, Ctrl-C, or no publisher on ``topic`` for PUBLISHER_GONE s; returns why."""
-        gone_since = None
+    def publishers(self, topic: str) -> int:
+        """Publishers of ``topic`` that are not observers like this one (every rclpy node, ``mm topic``
+        tools included, publishes /rosout)."""
+        return sum(1 for info in self.node.get_publishers_info_by_topic(topic)
+                   if not info.node_name.startswith(OBSERVER_PREFIX))
+
+    def observe(self, topic: str, done, wait: float) -> str:
+        """Spin until ``done()``, Ctrl-C, or — once ``topic`` had a publisher — none for PUBLISHER_GONE s (or
+        none at all within ``wait`` s); returns why."""
+        start, gone_since, seen = time.monotonic(), None, False
         try:
             while not done():
                 self.ex.spin_once(timeout_sec=0.05)
                 now = time.monotonic()
-                if self.node.count_publishers(topic):
-                    gone_since = None
+                if self.publishers(topic):
+                    seen, gone_since = True, None
+                elif not seen:
+                    if now - start >= wait:
+                        return f"no publisher within {wait:g} s"
                 elif gone_since is None:
                     gone_since = now
                 elif now - gone_since >= PUBLISHER_GONE:
@@ -117,7 +128,7 @@ def topic_echo(topic: str, count: int = 0, wait: float = 5.0) -> int:
                 sys.stdout.write(echo_text(msg))
                 sys.stdout.flush()
             tool.node.create_subscription(cls, topic, cb, OBSERVER_QOS)
-            why = tool.observe(topic, lambda: bool(count) and seen[0] >= count)
+            why = tool.observe(topic, lambda: bool(count) and seen[0] >= count, wait)
         print(f"# mm topic echo {topic}: {seen[0]} messages ({why})", flush=True)
     except BrokenPipeError:      # e.g. `| head`: the reader is gone, nothing more to say
         sys.stderr.close()
@@ -163,7 +174,7 @@ def topic_hz(topic: str, window: int = 100, count: int = 0, wait: float = 5.0) -
                     print(f"{topic}: no messages yet", flush=True)
                 return bool(count) and state["reports"] >= count
             tool.node.create_subscription(cls, topic, cb, OBSERVER_QOS)
-            why = tool.observe(topic, report)
+            why = tool.observe(topic, report, wait)
         print(f"mm topic hz {topic}: {state['total']} messages ({why})", flush=True)
     except BrokenPipeError:
         sys.stderr.close()

@@ -12,7 +12,7 @@
 from __future__ import annotations
 
 import math
-from dataclasses import replace
+from dataclasses import dataclass, replace
 
 import numpy as np
 import pinocchio as pin
@@ -95,14 +95,26 @@ def check_static_start(scenario: Scenario, obj, s0, G0: dict) -> None:
                           f"{obj.spec.limits.von_mises} Pa)")
 
 
-def build_team(scenario: Scenario, scheme: str | None = None, *, lossless: bool = False,
-               object_tol: float | None = None) -> TeamSimulation:
-    """Team simulation of ``scenario`` (coupling ``scheme`` overrides the scenario's).
+@dataclass
+class StaticStart:
+    """What every team starts from: the placed object, its integrator, the static state and grasp wrenches,
+    and per robot (entry, model, grasp configuration q, η, lifted configuration, grasp orientation)."""
 
-    lossless : drop the object's material damping, for energy checks (the controller gains and the
-        integrator's ρ∞ stay as written: with ρ∞ = 1 and no damping at all, the stiff grasp-tie mode is only
-        marginally stable under a load held over the step, so it is not offered).
-    """
+    scheme: str
+    obj: object
+    ga: GeneralizedAlpha
+    s0: object
+    G0: dict
+    setups: list
+    substeps: int
+    control_every: int
+
+
+def static_start(scenario: Scenario, scheme: str | None = None, *, lossless: bool = False,
+                 object_tol: float | None = None) -> StaticStart:
+    """Steps 1–3 of the module docstring and the start checks (``check_static_start``); ConfigError (file and
+    key) for an unreachable grasp or lift, no static equilibrium, or a start no run should begin from.
+    ``mm launch`` runs it once before starting any node."""
     scheme = scenario.coupling if scheme is None else scheme
     src = scenario.source
     oe = scenario.object
@@ -143,6 +155,20 @@ def build_team(scenario: Scenario, scheme: str | None = None, *, lossless: bool 
         raise ConfigError(src, "object.file", f"{oe.path.name}: no static start: {exc} (material and grasps "
                           "cannot hold the object)") from None
     check_static_start(scenario, obj, s0, G0)
+    return StaticStart(scheme, obj, ga, s0, G0, setups, substeps, control_every)
+
+
+def build_team(scenario: Scenario, scheme: str | None = None, *, lossless: bool = False,
+               object_tol: float | None = None) -> TeamSimulation:
+    """Team simulation of ``scenario`` (coupling ``scheme`` overrides the scenario's).
+
+    lossless : drop the object's material damping, for energy checks (the controller gains and the
+        integrator's ρ∞ stay as written: with ρ∞ = 1 and no damping at all, the stiff grasp-tie mode is only
+        marginally stable under a load held over the step, so it is not offered).
+    """
+    st = static_start(scenario, scheme, lossless=lossless, object_tol=object_tol)
+    scheme, obj, ga, s0, G0, setups = st.scheme, st.obj, st.ga, st.s0, st.G0, st.setups
+    substeps, control_every = st.substeps, st.control_every
     if scenario.task.kind == "carry":
         return _carry_team(scenario, scheme, obj, ga, s0, G0, setups, substeps, control_every)
     robots = []
