@@ -247,7 +247,7 @@ def test_record_team_topics(tmp_path):
     util = last["/object/utilization"]
     assert util.layout.dim[1].label == "grasps:left,right" and util.data[0] == max(util.data[1:])
     diag = last["/diagnostics"]
-    assert [st.name for st in diag.status] == ["mm1/stability", "mm2/stability"]
+    assert [st.name for st in diag.status] == ["mm1/stability", "mm2/stability", "object/health"]
     assert all(st.level == 0 for st in diag.status)
     stab = last["/mm1/stability"]
     assert stab.layout.dim[-1].label == "normal_forces:front,rear_left,rear_right"

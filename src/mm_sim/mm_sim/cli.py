@@ -191,6 +191,9 @@ def main(argv: list[str] | None = None) -> int:
     except ConfigError as exc:
         print(f"mm: error: {exc}", file=sys.stderr)
         return 2
+    except FloatingPointError as exc:   # a run whose physics blew up (e.g. the FE object's step diverged)
+        print(f"mm: error: {getattr(args, 'scenario', '')}: the run diverged: {exc}", file=sys.stderr)
+        return 1
     except KeyboardInterrupt:
         print("mm: interrupted", file=sys.stderr)
         return 130
