@@ -17,10 +17,11 @@ $(STAMP): requirements.txt $(foreach p,$(PKGS),$(p)/setup.py)
 	touch $(STAMP)
 
 demo: $(STAMP)
-	rm -rf out/ex1_circle out/two_mm_beam out/two_mm_beam_run
+	rm -rf out/ex1_circle out/two_mm_beam out/two_mm_beam_run out/two_mm_beam_plots
 	$(VENV)/bin/mm sim config/scenarios/example1_circle.yaml --duration 60 --record out/ex1_circle --plot out/ex1_circle/plots
 	ROS_AUTOMATIC_DISCOVERY_RANGE=$${ROS_AUTOMATIC_DISCOVERY_RANGE:-LOCALHOST} \
-	  $(VENV)/bin/mm launch config/scenarios/two_mm_beam.yaml --record out/two_mm_beam --run-dir out/two_mm_beam_run
+	  $(VENV)/bin/mm launch config/scenarios/two_mm_beam.yaml --record out/two_mm_beam --run-dir out/two_mm_beam_run \
+	  --plot out/two_mm_beam_plots
 
 test: $(STAMP)
 	$(PY) -m pytest -q -n 2 tests

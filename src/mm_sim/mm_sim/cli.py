@@ -6,6 +6,7 @@ processes); ``--strict``: exit status 1 if the run's health flagged anything (``
 ``mm bag info DIR`` · ``mm bag recover DIR [--output OUT]`` · ``mm bag export DIR --topic T --csv F`` ·
 ``mm bag play DIR [--rate R] [--topics T …] [--loop] [--start-offset S]``
 ``mm topic list`` · ``mm topic echo T [--count N]`` · ``mm topic hz T [--window N] [--count K]``
+``mm plot BAG [--out DIR]`` (the run's figures from its bag; ``--plot DIR`` of sim / launch does the same)
 ``mm object modes OBJECT.yaml [--free | --clamp REGION] [-n N]``
 
 Bad input is reported as ``mm: error: FILE: KEY: reason`` on one line, exit status 2.
@@ -21,29 +22,41 @@ from mm_dynamics.errors import ConfigError
 
 
 def _cmd_sim(args: argparse.Namespace) -> int:
+    import shutil
+    import tempfile
+
     from .runner import run_scenario, summary_lines
     from .scenario import load_scenario
 
     scenario = load_scenario(args.scenario)
     if args.record is not None and Path(args.record).exists() and any(Path(args.record).iterdir()):
         raise ConfigError(str(args.record), "--record", "directory exists and is not empty")
-    from . import plots
+    record, scratch = args.record, None
+    if args.plot is not None and record is None:   # figures come from a bag: record one to plot from
+        scratch = Path(tempfile.mkdtemp(prefix="mm_sim_"))
+        record = scratch / "bag"
+    try:
+        if scenario.object is not None:
+            from .team_runner import run_team, team_summary_lines
 
-    if scenario.object is not None:
-        from .team_runner import run_team, team_summary_lines
+            result = run_team(scenario, duration=args.duration, record=record, scheme=args.coupling)
+            lines = team_summary_lines(result)
+        else:
+            if args.coupling is not None:
+                raise ConfigError(str(args.scenario), "--coupling", "only for scenarios with an object")
+            result = run_scenario(scenario, duration=args.duration, record=record)
+            lines = summary_lines(result)
+        for line in lines:
+            if scratch is None or not line.startswith("  bag: "):
+                print(line)
+        if args.plot is not None:
+            from .plots import plot_bag
 
-        result = run_team(scenario, duration=args.duration, record=args.record, scheme=args.coupling)
-        lines, plot = team_summary_lines(result), plots.plot_team
-    else:
-        if args.coupling is not None:
-            raise ConfigError(str(args.scenario), "--coupling", "only for scenarios with an object")
-        result = run_scenario(scenario, duration=args.duration, record=args.record)
-        lines, plot = summary_lines(result), plots.plot_run
-    for line in lines:
-        print(line)
-    if args.plot is not None:
-        for path in plot(result, Path(args.plot)):
-            print(f"  plot: {path}")
+            for path in plot_bag(record, Path(args.plot)):
+                print(f"  plot: {path}")
+    finally:
+        if scratch is not None:
+            shutil.rmtree(scratch, ignore_errors=True)
     health = getattr(result, "health", None)
     return 1 if args.strict and health is not None and health.flagged else 0
 
@@ -51,8 +64,30 @@ def _cmd_sim(args: argparse.Namespace) -> int:
 def _cmd_launch(args: argparse.Namespace) -> int:
     from .launch import launch
 
-    res = launch(args.scenario, args.duration or 0.0, args.record, args.run_dir)
+    record = args.record
+    if args.plot is not None and record is None:   # figures come from a bag: record into the plot directory
+        record = Path(args.plot) / "bag"
+    res = launch(args.scenario, args.duration or 0.0, record, args.run_dir)
+    if args.plot is not None and res.code in (0, 1) and res.lines:
+        from .plots import plot_bag
+
+        for path in plot_bag(record, Path(args.plot)):
+            print(f"  plot: {path}")
     return 1 if args.strict and res.code == 0 and res.flagged else res.code
+
+
+def _cmd_plot(args: argparse.Namespace) -> int:
+    from .bag.reader import BagError
+    from .plots import plot_bag
+
+    out = args.out or Path(str(args.bag).rstrip("/") + "_plots")
+    try:
+        for path in plot_bag(args.bag, out):
+            print(f"plot: {path}")
+    except BagError as err:
+        print(f"mm: error: {err}", file=sys.stderr)
+        return 2
+    return 0
 
 
 def _cmd_bag(args: argparse.Namespace) -> int:
@@ -122,7 +157,8 @@ def build_parser() -> argparse.ArgumentParser:
     sim.add_argument("scenario", type=Path, help="scenario YAML file")
     sim.add_argument("--duration", type=float, default=None, help="sim time [s] (default: the scenario's)")
     sim.add_argument("--record", type=Path, default=None, help="write a rosbag2 (MCAP) directory here")
-    sim.add_argument("--plot", type=Path, default=None, help="write PNG plots into this directory")
+    sim.add_argument("--plot", type=Path, default=None,
+                     help="write the run's figures (PNG, from its bag: see mm plot) into this directory")
     sim.add_argument("--coupling", choices=("cosim", "monolithic", "bare"), default=None,
                      help="team scenarios: robot-object coupling (default: the scenario's)")
     sim.add_argument("--strict", action="store_true",
@@ -136,7 +172,13 @@ def build_parser() -> argparse.ArgumentParser:
     lau.add_argument("--run-dir", type=Path, default=None,
                      help="params files, logs and result files (default: a new temporary directory)")
     lau.add_argument("--strict", action="store_true", help="exit 1 if the run's health flagged anything")
+    lau.add_argument("--plot", type=Path, default=None,
+                     help="write the run's figures (PNG) here; records into DIR/bag unless --record is given")
     lau.set_defaults(func=_cmd_launch)
+    plo = sub.add_parser("plot", help="figures (PNG) of a recorded run")
+    plo.add_argument("bag", type=Path, help="a bag written by mm sim --record or mm launch --record")
+    plo.add_argument("--out", type=Path, default=None, help="output directory (default: BAG_plots)")
+    plo.set_defaults(func=_cmd_plot)
     bag = sub.add_parser("bag", help="rosbag2 (MCAP) bags: info, recover, export, play")
     bag_sub = bag.add_subparsers(dest="bag_command", required=True, parser_class=_Parser)
     b = bag_sub.add_parser("info", help="topics, types, counts, duration of a complete bag")

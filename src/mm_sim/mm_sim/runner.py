@@ -19,7 +19,7 @@ from mm_dynamics.model import MobileManipulator, build_mobile_manipulator
 from mm_dynamics.nonholonomic import rolling_constraint_matrix, velocity_maps
 
 from .conversions import JOINT_STATE, ODOMETRY, msg_from_joint_state, msg_from_odometry
-from .scenario import RobotEntry, Scenario, initial_state
+from .scenario import RobotEntry, Scenario, initial_state, run_description
 
 
 @dataclass
@@ -111,7 +111,7 @@ def run_scenario(scenario: Scenario, duration: float | None = None, record: Path
     writer = None
     if record is not None:
         from .bag import BagWriter
-        writer = BagWriter(Path(record))
+        writer = BagWriter(Path(record), custom_data=run_description(scenario))
         for r in robots:
             writer.add_topic(f"/{r.entry.name}/odom", ODOMETRY)
             writer.add_topic(f"/{r.entry.name}/joint_states", JOINT_STATE)

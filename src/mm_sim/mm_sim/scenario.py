@@ -467,6 +467,35 @@ def task_summary(sc: Scenario) -> str:
     return "hold, no end"
 
 
+def task_phases(sc: Scenario) -> list[tuple[str, float, float]]:
+    """(name, start [s], end [s]) of the task's phases: carry hold, lift, drive, set-down; lift hold, lift;
+    a hold over the whole run."""
+    task = sc.task
+    if task.kind == "carry":
+        c = carry_task(sc)
+        return [("hold", 0.0, c.hold), ("lift", c.hold, c.t_carry), ("drive", c.t_carry, c.t_down),
+                ("set-down", c.t_down, c.end_time)]
+    if task.kind == "lift":
+        return [("hold", 0.0, task.start), ("lift", task.start, task.start + task.duration)]
+    return [("hold", 0.0, sc.duration)] if sc.object is not None else []
+
+
+def run_description(sc: Scenario) -> dict[str, str]:
+    """What a bag records about its run (rosbag2 ``custom_data``, read by ``mm plot``): ``mm.scenario``
+    (name), ``mm.source`` (file), ``mm.task`` (kind), ``mm.phases`` (JSON [[name, start, end], …] in s) and,
+    with an object, ``mm.grasp_force_limit`` [N] ("" when none)."""
+    import json
+
+    out = {"mm.scenario": sc.name, "mm.source": str(sc.source), "mm.task": sc.task.kind,
+           "mm.phases": json.dumps([[n, round(a, 9), round(b, 9)] for n, a, b in task_phases(sc)])}
+    if sc.object is not None:
+        from mm_object_fem.config import load_object_spec
+
+        limit = load_object_spec(sc.object.path).limits.grasp_force
+        out["mm.grasp_force_limit"] = "" if limit is None else repr(float(limit))
+    return out
+
+
 def formation_start(sc: Scenario) -> tuple[list[np.ndarray], tuple[float, float, float]]:
     """(rear-axle midpoints (2,) of every robot [m, world] — the drive axle of a differential drive —, the
     formation frame F0 = (x, y, yaw): their mean and the common initial heading)."""

@@ -34,7 +34,7 @@ from .conversions import (DIAGNOSTIC_ARRAY, FLOAT64_MULTI_ARRAY, JOINT_STATE, MA
                           msg_from_pose, msg_from_stability, msg_from_utilization, msg_from_wrench)
 from .health import RunHealth
 from .runner import joint_state_arrays
-from .scenario import Scenario
+from .scenario import Scenario, run_description
 from .team.assembly import build_team, smooth_step
 from .team.coupled import TeamSimulation
 
@@ -217,7 +217,7 @@ def run_team(scenario: Scenario, duration: float | None = None, record: Path | N
     writer = None
     if record is not None:
         from .bag import BagWriter
-        writer = BagWriter(Path(record))
+        writer = BagWriter(Path(record), custom_data=run_description(scenario))
         _topics(writer, team)
     E0 = team.energy()
     res = TeamResult(scenario, team, duration, 0.0, Path(record) if record is not None else None)

@@ -113,6 +113,35 @@ def bag_info(bag: Path | str) -> BagInfo:
                    st.message_count, ",".join(comp), len(summary.chunk_indexes), topics)
 
 
+def custom_data(bag: Path | str) -> dict[str, str]:
+    """The bag's rosbag2 ``custom_data`` (metadata.yaml; {} when there is none, e.g. a recovered bag)."""
+    meta = Path(bag) / "metadata.yaml"
+    if not meta.exists():
+        return {}
+    try:
+        data = yaml.safe_load(meta.read_text())["rosbag2_bagfile_information"].get("custom_data") or {}
+    except (yaml.YAMLError, KeyError, TypeError, AttributeError):
+        raise BagError(f"{meta}: not a rosbag2 metadata file") from None
+    return {str(k): str(v) for k, v in data.items()} if isinstance(data, dict) else {}
+
+
+def decoded_messages(bag: Path | str, topics: list[str]) -> dict[str, list[tuple[float, object]]]:
+    """{topic: [(log time [s], decoded message), …]} of the given topics of a complete bag (mcap_ros2's
+    decoder: messages as objects with the .msg field names)."""
+    from mcap_ros2.decoder import DecoderFactory
+
+    info = bag_info(bag)
+    out: dict[str, list] = {t: [] for t in topics}
+    with open(info.mcap, "rb") as fh:
+        try:
+            reader = make_reader(fh, decoder_factories=[DecoderFactory()])
+            for _, channel, message, decoded in reader.iter_decoded_messages(topics=topics, log_time_order=True):
+                out[channel.topic].append((message.log_time * 1e-9, decoded))
+        except (McapError, ValueError, EOFError) as err:
+            raise BagError(f"{info.mcap}: corrupt MCAP ({err}); try mm bag recover") from None
+    return out
+
+
 def iter_messages(bag: Path | str, topics: list[str] | None = None,
                   start_ns: int | None = None) -> Iterator[tuple[str, str, int, bytes]]:
     """(topic, type, log time ns, CDR bytes) of a complete bag, in log-time order; only ``topics`` (default

@@ -468,7 +468,8 @@ class BagWriter:
     """
 
     def __init__(self, directory: str | os.PathLike[str], *, chunk_size: int = 262144,
-                 compression: str | None = "zstd", flush_chunks: bool = False) -> None:
+                 compression: str | None = "zstd", flush_chunks: bool = False,
+                 custom_data: Mapping[str, str] | None = None) -> None:
         path = Path(directory)
         if path.exists() or path.is_symlink():
             if not path.is_dir():
@@ -502,6 +503,8 @@ class BagWriter:
         self._live: dict[str, _Topic] = {}      # what write() may use; emptied by close()
         self._t_min = 2**63 - 1
         self._t_max = -1
+        # rosbag2's custom_data (string → string, metadata.yaml): the run's description for ``mm plot``
+        self._custom = {str(k): str(v) for k, v in (custom_data or {}).items()}
 
     # ----------------------------------------------------------------- info
 
@@ -751,7 +754,7 @@ class BagWriter:
                     "message_count": count,
                 },
             ],
-            "custom_data": {},
+            "custom_data": dict(self._custom),
             "ros_distro": "jazzy",
         }
 

@@ -15,7 +15,7 @@ import struct
 from rclpy.executors import ExternalShutdownException
 
 from ..bag import BagWriter, message_fields
-from ..scenario import load_scenario
+from ..scenario import load_scenario, run_description
 from ..team_runner import topic_types
 from .common import LOCKSTEP_QOS, ParameterError, make_node, message_class, read_parameters, run_node
 
@@ -40,7 +40,7 @@ def main(args=None) -> None:
             raise ParameterError(f"{where}: parameter 'topics': expected '/name:pkg/msg/Type,…', got {p['topics']!r}")
     else:
         wanted = topic_types([e.name for e in sc.robots], sc.task.kind == "carry") + [("/clock", "rosgraph_msgs/msg/Clock")]
-    writer = BagWriter(p["output"], chunk_size=64 * 1024, flush_chunks=True)
+    writer = BagWriter(p["output"], chunk_size=64 * 1024, flush_chunks=True, custom_data=run_description(sc))
     clock_ns = [0]
     stop = [False]
 
