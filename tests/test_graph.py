@@ -216,14 +216,14 @@ def test_colcon_builds_the_ros2_run_executables(tmp_path):
     lib = ws / "install" / "mm_sim" / "lib" / "mm_sim"
     for exe in ("robot_sim", "object_sim", "controller", "stability_monitor", "recorder"):
         assert os.access(lib / exe, os.X_OK), exe
-    env = dict(os.environ)
-    site = sorted((ws / "install").glob("*/lib/python3*/site-packages"))
-    env["PYTHONPATH"] = os.pathsep.join(str(p) for p in site)
+    assert (ws / "install" / "setup.bash").exists()   # colcon-bash: what the README's "Run a node by hand" sources
     pfile = tmp_path / "p.yaml"
     pfile.write_text(yaml.safe_dump({"/mm1/robot_sim": {"ros__parameters": {"scenario": str(BEAM), "robot": "mm9"}}}))
-    run = subprocess.run([str(lib / "robot_sim"), "--ros-args", "--params-file", str(pfile), "-r", "__ns:=/mm1"],
-                         capture_output=True, text=True, timeout=120, env=env, cwd=tmp_path)
+    env = {k: v for k, v in os.environ.items() if k != "PYTHONPATH"}
+    run = subprocess.run(["bash", "-c", f"source {ws}/install/setup.bash && {lib}/robot_sim --ros-args --params-file "
+                          f"{pfile} -r __ns:=/mm1"], capture_output=True, text=True, timeout=120, env=env, cwd=tmp_path)
     assert run.returncode == 2 and "'mm9' is not a robot" in run.stderr, run.stderr
-    import_check = subprocess.run([sys.executable, "-c", "import mm_sim, sys; print(mm_sim.__file__)"],
-                                  capture_output=True, text=True, env=env, cwd=tmp_path)
-    assert str(ws / "install") in import_check.stdout, import_check.stdout
+    import_check = subprocess.run(["bash", "-c", f"source {ws}/install/setup.bash && {sys.executable} -c "
+                                   "'import mm_sim; print(mm_sim.__file__)'"], capture_output=True, text=True, env=env,
+                                  cwd=tmp_path)
+    assert str(ws / "install") in import_check.stdout, import_check.stdout + import_check.stderr

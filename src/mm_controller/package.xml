@@ -6,8 +6,10 @@
   <description>Centralized augmented-object controller math (seed 001 sec. 4-5). No ROS imports.</description>
   <maintainer email="dev@mm-team.invalid">mm team</maintainer>
   <license>Apache-2.0</license>
-  <exec_depend>python3-numpy</exec_depend>
   <exec_depend>mm_dynamics</exec_depend>
+  <exec_depend>python3-numpy</exec_depend>
+  <exec_depend>pinocchio</exec_depend>
+  <exec_depend>proxsuite</exec_depend>
   <test_depend>python3-pytest</test_depend>
   <export>
     <build_type>ament_python</build_type>

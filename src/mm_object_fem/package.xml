@@ -6,7 +6,10 @@
   <description>Deformable object finite elements (seed 001 sec. 3). No ROS imports.</description>
   <maintainer email="dev@mm-team.invalid">mm team</maintainer>
   <license>Apache-2.0</license>
+  <exec_depend>python3-meshio-pip</exec_depend>
+  <exec_depend>mm_dynamics</exec_depend>
   <exec_depend>python3-numpy</exec_depend>
+  <exec_depend>pinocchio</exec_depend>
   <exec_depend>python3-scipy</exec_depend>
   <test_depend>python3-pytest</test_depend>
   <export>
