@@ -1,4 +1,4 @@
-"""Augmented-object model, seed 001 eq. (23): checks against an independently assembled rigid system."""
+"""Augmented-object model, Tanner 2001 eq. (23): checks against an independently assembled rigid system."""
 
 from __future__ import annotations
 

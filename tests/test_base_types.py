@@ -1,4 +1,4 @@
-"""Base types built from wheel configs: differential drive (seed 003 §2.1), Ackermann (§2.6)."""
+"""Base types built from wheel configs: differential drive (Moshayedi 2022 §2.1), Ackermann (§2.6)."""
 
 from __future__ import annotations
 
@@ -10,7 +10,7 @@ from mm_dynamics.nonholonomic import velocity_maps
 
 def test_differential_drive_follows_icc_arc(diff_drive):
     """Prescribed constant wheel speeds (kinematic): the axle midpoint moves on the exact ICC arc,
-    seed 003 eqs. (8), (13), (15), (16) with L the wheel separation (eqs. 7–12 print 1 for L)."""
+    Moshayedi 2022 eqs. (8), (13), (15), (16) with L the wheel separation (eqs. 7–12 print 1 for L)."""
     mm = diff_drive
     L, x_axle = 0.5, -0.1
     for v_r, v_l in [(0.6, 0.4), (0.3, -0.2), (-0.5, 0.1)]:
@@ -45,7 +45,7 @@ def test_ackermann_wheel_angles(ackermann):
         steer = mm.steering_angles(q)
         left, right = steer[0][0], steer[1][0]
         inner, outer = (left, right) if phi > 0 else (right, left)
-        assert abs(abs(1 / np.tan(outer) - 1 / np.tan(inner)) - d / l) < 1e-12   # seed 003 eq. (143)
+        assert abs(abs(1 / np.tan(outer) - 1 / np.tan(inner)) - d / l) < 1e-12   # Moshayedi 2022 eq. (143)
         assert abs(inner) > abs(outer)
         # all four wheel axles meet at one point (no lateral skid): twist from S has one ICR
         S, _, _ = velocity_maps(mm, q, np.array([1.0, 0.0]))

@@ -93,7 +93,7 @@ def test_jdot_matches_central_difference(tricycle_arm):
 
 @pytest.mark.parametrize("name", ["example1_tricycle", "ackermann4", "diff_drive_castor"])
 def test_seed_eq1_with_corrected_sign(name):
-    """Seed 001 eq. (1), sign corrected (NOTES.md errata), holds for every fixed/steered wheel:
+    """Tanner 2001 eq. (1), sign corrected (docs/equations.md, errata), holds for every fixed/steered wheel:
     θ̇ (ℓ_y sin φ^w + ℓ_x cos φ^w) = u₁ sin(φ^w + θ) − u₂ cos(φ^w + θ), u = mass-center velocity in world."""
     mm = build(name)
     rng = np.random.default_rng(15)

@@ -1,4 +1,4 @@
-"""Operational-space dynamics, seed 001 eq. (21)."""
+"""Operational-space dynamics, Tanner 2001 eq. (21)."""
 
 from __future__ import annotations
 

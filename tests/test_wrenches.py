@@ -1,4 +1,4 @@
-"""Mount wrench F^mm, T^mm (seed 001 eqs. 6–10) and wheel ground reactions (§5 inputs)."""
+"""Mount wrench F^mm, T^mm (Tanner 2001 eqs. 6–10) and wheel ground reactions (§5 inputs)."""
 
 from __future__ import annotations
 

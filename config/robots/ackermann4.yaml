@@ -1,6 +1,6 @@
-# Four-wheel Ackermann platform with driven rear wheels (seed 003 sec. 2.6).
+# Four-wheel Ackermann platform with driven rear wheels (Moshayedi 2022 sec. 2.6).
 # Wheelbase l = 0.9 m, track d = 0.7 m, mass center midway between the axles.
-# Front wheels follow the Ackermann linkage cot(phi_w) = cot(phi) - y_w / l (seed 003 eq. 142);
+# Front wheels follow the Ackermann linkage cot(phi_w) = cot(phi) - y_w / l (Moshayedi 2022 eq. 142);
 # phi is the steering angle of a virtual center wheel.  Mobility speed: the mean rolling
 # speed of the rear wheels = speed of the rear-axle midpoint [m/s].
 description: 4-wheel Ackermann, rear-wheel drive

@@ -1,7 +1,7 @@
-# Two-wheel differential drive with a trailing castor (seed 003 sec. 2.1).
+# Two-wheel differential drive with a trailing castor (Moshayedi 2022 sec. 2.1).
 # Wheel separation L = 0.5 m; driven wheels on the axle 0.1 m behind the mass center.
 # Mobility speeds: the rolling speeds of the right and left wheels, v_r and v_l [m/s]
-# (seed 003 eqs. 2, 6: omega = (v_r - v_l)/L, V = (v_r + v_l)/2).
+# (Moshayedi 2022 eqs. 2, 6: omega = (v_r - v_l)/L, V = (v_r + v_l)/2).
 description: differential drive + castor
 platform:
   mass: 30.0

@@ -1,4 +1,4 @@
-# Field carrier, Ackermann variant (seed 003 sec. 2.6): four wheels, wheelbase 0.9 m, track 0.7 m,
+# Field carrier, Ackermann variant (Moshayedi 2022 sec. 2.6): four wheels, wheelbase 0.9 m, track 0.7 m,
 # Ackermann-linked front steering, driven rear wheels; same body, arm and heights as field_carrier.
 description: field carrier, 4-wheel Ackermann, with mm_arm6
 platform:

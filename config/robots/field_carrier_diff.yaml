@@ -1,4 +1,4 @@
-# Field carrier, differential-drive variant (seed 003 sec. 2.1): two driven wheels 0.7 m apart on an axle
+# Field carrier, differential-drive variant (Moshayedi 2022 sec. 2.1): two driven wheels 0.7 m apart on an axle
 # 0.25 m behind the mass center, a trailing castor 0.45 m ahead; same body, arm and heights as field_carrier.
 description: field carrier, differential drive + castor, with mm_arm6
 platform:

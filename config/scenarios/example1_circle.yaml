@@ -1,4 +1,4 @@
-# Seed 001 Example 1, Fig. 5: circular trajectory from rest.
+# Tanner 2001 Example 1, Fig. 5: circular trajectory from rest.
 # tau_d = 0.1 N m, tau_s = -0.1 (phi - pi/6) - 0.01 dphi/dt.
 # Modelling assumptions: see ../robots/example1_tricycle.yaml and the README.
 scenario: example1_circle

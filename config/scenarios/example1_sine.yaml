@@ -1,4 +1,4 @@
-# Seed 001 Example 1, Fig. 6: sinusoidal steering reference from rest.
+# Tanner 2001 Example 1, Fig. 6: sinusoidal steering reference from rest.
 # tau_d = 0.1 N m, tau_s = -0.1 (phi - (pi/7) sin t) - 0.01 dphi/dt.
 scenario: example1_sine
 duration: 60.0

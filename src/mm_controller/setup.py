@@ -15,7 +15,7 @@ setup(
     zip_safe=True,
     maintainer='mm team',
     maintainer_email='dev@mm-team.invalid',
-    description='Centralized augmented-object controller math (seed 001 sec. 4-5). No ROS imports.',
+    description='Centralized augmented-object controller math (Tanner 2001 sec. 4-5). No ROS imports.',
     license='Apache-2.0',
     entry_points={
         'console_scripts': [

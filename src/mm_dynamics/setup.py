@@ -15,7 +15,7 @@ setup(
     zip_safe=True,
     maintainer='mm team',
     maintainer_email='dev@mm-team.invalid',
-    description='Mobile manipulator dynamics with nonholonomic wheels on Pinocchio (seed 001 sec. 2). No ROS imports.',
+    description='Mobile manipulator dynamics with nonholonomic wheels on Pinocchio (Tanner 2001 sec. 2). No ROS imports.',
     license='Apache-2.0',
     entry_points={
         'console_scripts': [

@@ -15,7 +15,7 @@ setup(
     zip_safe=True,
     maintainer='mm team',
     maintainer_email='dev@mm-team.invalid',
-    description='Deformable object finite elements (seed 001 sec. 3). No ROS imports.',
+    description='Deformable object finite elements (Tanner 2001 sec. 3). No ROS imports.',
     license='Apache-2.0',
     entry_points={
         'console_scripts': [

@@ -1,9 +1,9 @@
-"""The augmented-object model of m mobile manipulators and a deformable object, seed 001 eq. (23).
+"""The augmented-object model of m mobile manipulators and a deformable object, Tanner 2001 eq. (23).
 
     Λ⊕ P̈ + μ⊕ + ν⊕ = F⊕,
     Λ⊕ = M0 + diag{Λ_k},  μ⊕ = C0 Ṗ + [μ_k],  ν⊕ = K0 (P − P_ref) + [ν_k],  F⊕ = [F_k] + F_i,
 
-read as in ../shared/NOTES.md (the seed adds matrices to vectors).  P = [p¹, θ¹, …, pᵐ, θᵐ] are the
+read as in docs/equations.md, errata (the paper adds matrices to vectors).  P = [p¹, θ¹, …, pᵐ, θᵐ] are the
 grasp (operational) points: position [m] and orientation of each end-effector frame, world axes;
 Ṗ, P̈ are [v; ω] and [a; α] at the grasp points (the convention of
 ``mm_dynamics.dynamics.operational_space``).  M0, C0, K0 are the object condensed at the grasp

@@ -1,4 +1,4 @@
-"""Force distribution among the robots as a QP (proxsuite, dense): tracking soft, safety hard (seed 001 §4–5).
+"""Force distribution among the robots as a QP (proxsuite, dense): tracking soft, safety hard (Tanner 2001 §4–5).
 
 Variables: G = [G_1; …; G_m], the wrench each grasp exerts on the object (force [N]; moment [N m] about the
 grasp point; world axes).  The object's net wrench at its mass center is A G with A_k = [[I, 0], [[r_k]×, I]],

@@ -1,6 +1,6 @@
 """Per-robot actuator laws (no ROS).  The centralized team controller arrives with a later issue.
 
-``DriveSteerPD`` is the law of seed 001 Example 1: constant traction torque and a PD
+``DriveSteerPD`` is the law of Tanner 2001 Example 1: constant traction torque and a PD
 steering law τ_s = −k_p (φ − φ_ref(t)) − k_d φ̇, optionally with the arm held by a joint
 PD plus gravity compensation τ = G_arm(q) + K_p (q_ref − q) − K_d q̇.
 """

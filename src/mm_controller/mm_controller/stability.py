@@ -1,4 +1,4 @@
-"""Stability margins of one mobile manipulator (seed 001 §5; definitions in ../shared/NOTES.md).
+"""Stability margins of one mobile manipulator (Tanner 2001 §5; definitions in the module docstring and the README).
 
 From the state (q, η, η̇), the actuator efforts and the end-effector load W (world axes, at the ee point):
 

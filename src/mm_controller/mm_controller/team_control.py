@@ -1,4 +1,4 @@
-"""Centralized augmented-object controller for a team carrying one object (seed 001 §4, eqs. 21 and 23).
+"""Centralized augmented-object controller for a team carrying one object (Tanner 2001 §4, eqs. 21 and 23).
 
 Every control step, from the robots' states (q_k, η_k):
 
@@ -6,7 +6,7 @@ Every control step, from the robots' states (q_k, η_k):
    rigidly on it (offset and orientation from the start): P_d,k, Ṗ_d,k, P̈_d,k.
 2. Global operational space.  Commanded grasp accelerations a*_k = P̈_d,k + K_d ė_k + K_p e_k (position
    error and rotation-vector error, world axes), and the augmented-object model (eq. 23, read as in
-   ../shared/NOTES.md, co-rotated) gives F⊕ = Λ⊕ a* + μ⊕ + ν⊕ − F_g, with F_g the object's weight condensed
+   docs/equations.md, co-rotated) gives F⊕ = Λ⊕ a* + μ⊕ + ν⊕ − F_g, with F_g the object's weight condensed
    at the grasps (Ψᵀ f_g).  Block k of F⊕ is robot k's operational force F_k: its own Λ_k a*_k + μ_k + ν_k
    plus its share of the object's inertia and weight (the object's elastic and damping terms are not fed
    forward, see ``CarryController.__init__``).

@@ -5,7 +5,7 @@ the object rides on it at the formation offset, raised by the lift profile.  The
 and turns whose curvature ramps linearly (clothoid transitions, so the steering angle of a car-like base
 changes at a finite rate); for robots abreast with their rear axles on F's lateral line, the formation's
 instantaneous rotation center lies on every rear-axle line, so each base can follow its share of the
-motion without side slip (seed 001 §2 no-skid).  Along the path the speed follows a smooth trapezoid:
+motion without side slip (Tanner 2001 §2 no-skid).  Along the path the speed follows a smooth trapezoid:
 quintic ramps of duration ``ramp`` up to ``speed`` [m/s] and back to rest.
 """
 

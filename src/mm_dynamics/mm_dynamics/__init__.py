@@ -1,4 +1,4 @@
-"""Mobile manipulator dynamics with nonholonomic wheels on Pinocchio (seed 001 §2). No ROS imports.
+"""Mobile manipulator dynamics with nonholonomic wheels on Pinocchio (Tanner 2001 §2). No ROS imports.
 
 Typical use::
 

@@ -4,7 +4,7 @@ Every value is checked where it is read; a bad one raises :class:`ConfigError`
 naming the file and the dotted key.  Units are SI throughout (m, kg, kg m², rad).
 
 Frames: {v} is the platform frame at the body's mass center (x forward, y left,
-z up, seed 001 §2); wheel positions are ground-contact points ℓ^{w_j} in {v}
+z up, Tanner 2001 §2); wheel positions are ground-contact points ℓ^{w_j} in {v}
 (x, y), their z being ``-com_height``.
 """
 
@@ -174,7 +174,7 @@ class PlatformSpec:
     com_height: float
     mobility: tuple[dict[str, float], ...]
     steering_groups: tuple[str, ...] = ()
-    friction: float = 0.6  # wheel–ground friction coefficient η (seed 001 §5), used by stability margins
+    friction: float = 0.6  # wheel–ground friction coefficient η (Tanner 2001 §5), used by stability margins
 
 
 @dataclass(frozen=True)

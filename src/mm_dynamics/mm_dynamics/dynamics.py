@@ -1,7 +1,7 @@
 """Reduced (Kane) dynamics, operational-space dynamics, mount wrench and ground reactions.
 
 Kane's equations with generalized speeds η are Sᵀ(M v̇ + h − τ) = 0 with v = S(q) η
-(seed 001 eqs. 18–20).  With v̇ = S η̇ + Ṡ η this is eq. (20)
+(Tanner 2001 eqs. 18–20).  With v̇ = S η̇ + Ṡ η this is eq. (20)
 
     Q(q) η̇ + f(q, η) + g(q) = B(τ − F_e),   Q = SᵀMS,  f = Sᵀ(M Ṡη + C),  g = SᵀG,  B = Sᵀ,
 
@@ -119,7 +119,7 @@ class ReducedDynamics:
 
 
 def reduced_dynamics(mm, q_seed: np.ndarray, eta: np.ndarray) -> ReducedDynamics:
-    """Reduced dynamics Q η̇ + f + g = B(τ − F_e), seed 001 eq. (20)."""
+    """Reduced dynamics Q η̇ + f + g = B(τ − F_e), Tanner 2001 eq. (20)."""
     S, sd, qd, qp, v = constrained_state(mm, q_seed, eta)
     model, data = mm.model, mm.data
     M = pin.crba(model, data, qp)
@@ -188,7 +188,7 @@ def forward_dynamics(mm, q_seed: np.ndarray, eta: np.ndarray, u: np.ndarray,
 
 @dataclass
 class OperationalSpace:
-    """Operational-space dynamics at the end effector, seed 001 eq. (21).
+    """Operational-space dynamics at the end effector, Tanner 2001 eq. (21).
 
     Λ p̈ + μ + ν = F + W_ee with p̈ = [a_ee; α_ee] (classical acceleration of the ee point
     and angular acceleration, world axes), J p-velocity Jacobian in η (6, n_eta).
@@ -212,7 +212,7 @@ class OperationalSpace:
 
 
 def operational_space(mm, q_seed: np.ndarray, eta: np.ndarray, free: slice | None = None) -> OperationalSpace:
-    """Λ = (J Q⁻¹ Jᵀ)⁻¹, J̄ = Q⁻¹JᵀΛ, μ = J̄ᵀf − Λ J̇η, ν = J̄ᵀg (seed 001 eq. 21).
+    """Λ = (J Q⁻¹ Jᵀ)⁻¹, J̄ = Q⁻¹JᵀΛ, μ = J̄ᵀf − Λ J̇η, ν = J̄ᵀg (Tanner 2001 eq. 21).
 
     free : optional slice of moving reduced speeds (see :func:`forward_dynamics`); J, J̄ then have
         only those columns/rows and Λ is the end-effector inertia with the others locked.
@@ -255,7 +255,7 @@ def _world_force_at(oMi: pin.SE3, f_local: pin.Force, point: np.ndarray) -> np.n
 
 def mount_wrench(mm, q_seed: np.ndarray, eta: np.ndarray, eta_dot: np.ndarray,
                  ee_wrench: np.ndarray | None = None) -> np.ndarray:
-    """[F^mm; T^mm]: the wrench the manipulator exerts on the platform (seed 001 eqs. 6–10).
+    """[F^mm; T^mm]: the wrench the manipulator exerts on the platform (Tanner 2001 eqs. 6–10).
 
     World axes, moment about point mm [N, N m].  Includes the arm's link 0 (rigidly
     mounted), all moving links, and the end-effector load; computed by RNEA at the

@@ -1,6 +1,6 @@
 """Arm inverse kinematics with the platform pose held: place the end effector on a grasp frame.
 
-Used to set up grasps (seed 001 §4: the operational points p_k must coincide with the object's grasp
+Used to set up grasps (Tanner 2001 §4: the operational points p_k must coincide with the object's grasp
 points at the start).  Damped least squares on SE(3): e = log6(oMee⁻¹ · oMtarget) in the
 end-effector frame, Δq_arm = Jᵀ(J Jᵀ + λ²I)⁻¹ e with J the arm columns of the LOCAL Jacobian,
 a fixed iteration cap and tolerance (deterministic), joint limits respected by clamping.

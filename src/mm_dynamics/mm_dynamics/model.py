@@ -1,9 +1,9 @@
-"""A mobile manipulator as one Pinocchio model: platform + wheels + arm (seed 001 §2).
+"""A mobile manipulator as one Pinocchio model: platform + wheels + arm (Tanner 2001 §2).
 
 Pinocchio tree (built in this order):
 
 * joint ``base`` — planar (x, y, θ) at height ``com_height``: its frame is {v}, the
-  platform mass center (seed 001 §2); body = platform (+ the arm's link 0, which is
+  platform mass center (Tanner 2001 §2); body = platform (+ the arm's link 0, which is
   rigidly mounted and so merged by Pinocchio).
 * per wheel, in config order:
   fixed   → ``<w>_spin`` (continuous about y, cos/sin in q);

@@ -1,4 +1,4 @@
-"""Rolling constraints A(q) v = 0 and their null-space basis S(q), Ṡη (seed 001 eqs. 1–4, 20).
+"""Rolling constraints A(q) v = 0 and their null-space basis S(q), Ṡη (Tanner 2001 eqs. 1–4, 20).
 
 Derivation (first principles; seed eq. 1 has a sign erratum, see docs/equations.md).
 Let t = (v_x, v_y, ω) be the body twist of {v} in {v} axes (Pinocchio's planar

@@ -1,7 +1,7 @@
-"""Steering couplings φ^{w_j}(φ) of seed 001 §2.1 and their first two derivatives.
+"""Steering couplings φ^{w_j}(φ) of Tanner 2001 §2.1 and their first two derivatives.
 
 All steering angles of a group are kinematically coupled to one coordinate φ
-(seed 001 §2.1: "assume φ^{w_j} = φ^{w_j}(φ)").  Besides the angle we need
+(Tanner 2001 §2.1: "assume φ^{w_j} = φ^{w_j}(φ)").  Besides the angle we need
 dφ^{w_j}/dφ (it enters S, eq. 4's ω₄) and d²φ^{w_j}/dφ² (it enters Ṡη).
 """
 
@@ -21,7 +21,7 @@ def steering_angle(spec: SteeringSpec, position: tuple[float, float], phi: float
         ``identity``: φ^w = φ.  ``ackermann``: the wheel's axle passes through the
         instantaneous center of rotation on the rear axle line that a virtual
         center wheel at the same x with angle φ defines:
-        cot φ^w = cot φ − y_w / l, l = x_w − x_rear (seed 003 eq. 142, where
+        cot φ^w = cot φ − y_w / l, l = x_w − x_rear (Moshayedi 2022 eq. 142, where
         cot φ_outer − cot φ_inner = d / l).
     position : (float, float)
         Wheel contact point (x, y) in {v} [m].

@@ -20,7 +20,7 @@ Schema::
     limits:                                     # handling limits; any subset
       von_mises: 0.4e6                          # [Pa]
       grasp_force: 150.0                        # [N] per grasp (magnitude of the grasp force)
-    grasps:                                     # operational points P of seed 001 §4
+    grasps:                                     # operational points P of Tanner 2001 §4
       - {name: left, point: [-0.6, 0.0, 0.0], radius: 0.06}   # object frame [m]; nodes within radius
     integration: {rho_inf: 0.8}                 # generalized-α spectral radius at infinity, 0 ≤ ρ∞ ≤ 1
 """

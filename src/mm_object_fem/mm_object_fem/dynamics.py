@@ -1,6 +1,6 @@
 """Implicit time integration of the object: generalized-α (Chung & Hulbert 1993) with Newton iterations.
 
-Equation of motion (seed 001 eq. 22 with co-rotational internal forces):
+Equation of motion (Tanner 2001 eq. 22 with co-rotational internal forces):
     M a + f_el(x) + f_d(x, v) = f_g + f_grasp,
 nodal rotations (6-DOF nodes) obey J_w α + ω × J_w ω = moments, J_w = R J_body Rᵀ.
 
@@ -21,7 +21,7 @@ prescribed, each grasp frame is a body with the robot's operational-space inerti
 F_k − μ_k − ν_k (held over the step).  It moves with a constant acceleration ā_k over the step — exactly
 how the robot integrates under a load held over the step, so the object's grasp frames and the
 robots' end effectors stay together — and its equation Λ_k ā_k − (F_k − μ_k − ν_k) + G_k = 0 (G_k the
-α-weighted grasp wrench on the object) joins the object's residual — the augmented object of seed 001 eq. (23) with the
+α-weighted grasp wrench on the object) joins the object's residual — the augmented object of Tanner 2001 eq. (23) with the
 full FE object in place of its condensed M0, C0, K0.  Newton eliminates the grasp unknowns by a Schur
 complement on the (6m) grasp coordinates: S = Tᵀ A'_GG T + Λ − Tᵀ A_Gf A_ff⁻¹ A'_fG T, with A the
 Newton matrix, A' its grasp columns for the constant-acceleration motion and T the rigid grasp maps.

@@ -1,4 +1,4 @@
-"""Grasps as rigid multi-point ties, and the object condensed at the grasp coordinates (seed 001 §4).
+"""Grasps as rigid multi-point ties, and the object condensed at the grasp coordinates (Tanner 2001 §4).
 
 A grasp g is the node set inside its region (``FEObject.grasp_nodes``) rigidly tied to an
 end-effector frame at the grasp point P_g.  Linearized about the reference configuration, a

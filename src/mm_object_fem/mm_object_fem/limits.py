@@ -1,4 +1,4 @@
-"""Handling limits (seed 001 §1: "handling limitations in order for the objects not to be damaged").
+"""Handling limits (Tanner 2001 §1: "handling limitations in order for the objects not to be damaged").
 
 Utilization = value / limit per element (von Mises stress) and per grasp (grasp force
 magnitude); the maximum and where it occurs; every value above 1 is an exceedance event.
@@ -65,7 +65,7 @@ def utilization(obj: FEObject, x: np.ndarray, R: np.ndarray | None = None,
 
 class StressSensitivity:
     """Element von Mises stress linearized in the grasp wrenches, for the distribution QP's utilization
-    constraint (seed 001 §5: the object must not be damaged).
+    constraint (Tanner 2001 §5: the object must not be damaged).
 
     Quasi-static model at the grasp coordinates (the Guyan condensation of ``grasp.py``): a change ΔG of the
     wrenches the grasps exert on the object (6m, [N, N m], reference axes, about the grasp points) splits

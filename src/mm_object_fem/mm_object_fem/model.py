@@ -1,4 +1,4 @@
-"""The deformable object: mesh + element group + mass + gravity + grasp regions (seed 001 §3, eq. 22).
+"""The deformable object: mesh + element group + mass + gravity + grasp regions (Tanner 2001 §3, eq. 22).
 
 The object frame ``object`` is the mesh's own frame (generated meshes are centered on the
 origin with their long axis along the configured axis).  ``build_object(spec, pose)`` places the

@@ -1,7 +1,7 @@
 """State → standard ROS 2 message contents (plain dicts for mcap_ros2's CDR encoder).
 
 One place per message type; the node graph (later issue) builds rclpy messages from
-the same dicts.  Frames follow ../shared/NOTES.md: ``world``, ``mmK/base_link``.
+the same dicts.  Frames (README "Frames and coordinates"): ``world``, ``mmK/base_link``.
 """
 
 from __future__ import annotations

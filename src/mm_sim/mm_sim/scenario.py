@@ -46,7 +46,7 @@ Schema (version 2; files without ``object`` — the Example 1 ones — stay vali
         # control: {type: hold, kp: 3000.0, kd: 150.0}   braked platform, arm PD + gravity + load
         #                                                 compensation ([N m/rad], [N m s/rad])
 
-Controller law for ``drive_steer_pd`` (seed 001 Example 1):
+Controller law for ``drive_steer_pd`` (Tanner 2001 Example 1):
 τ_d = drive_torque,  τ_s = −kp (φ − φ_ref(t)) − kd φ̇.
 Controller law for ``hold``: see ``mm_controller.low_level.ArmHold``.
 """

@@ -1,6 +1,6 @@
 """In-process run of a team scenario (robots + object): step the team, sample at ``publish_hz``, record.
 
-Topics (all stamped with sim time; frames ../shared/NOTES.md):
+Topics (all stamped with sim time; frames: README "Frames and coordinates"):
 /mmK/odom (nav_msgs/Odometry), /mmK/joint_states (sensor_msgs/JointState),
 /mmK/grasp_wrench (geometry_msgs/WrenchStamped: the wrench of the object on the end effector, world axes,
 at the grasp point), /object/pose (geometry_msgs/PoseStamped), /object/nodes (geometry_msgs/PoseArray),

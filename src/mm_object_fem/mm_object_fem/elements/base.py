@@ -1,4 +1,4 @@
-"""The contract every element group fulfils (seed 001 §3: Mᵉ, Kᵉ, Cᵉ assembled into M0, K0, C0, eq. 22).
+"""The contract every element group fulfils (Tanner 2001 §3: Mᵉ, Kᵉ, Cᵉ assembled into M0, K0, C0, eq. 22).
 
 Global DOF numbering: node i owns DOFs [d*i, d*i + d) with d = ``dofs_per_node``:
 d = 3 → (u_x, u_y, u_z) translations [m]; d = 6 → translations then a rotation vector

@@ -1,4 +1,4 @@
-"""Co-rotational linear tetrahedra (seed 001 §3: Mᵉ = ∫ρNᵀN dV, Kᵉ = ∫BᵀEB dV, Cᵉ = ∫μNᵀN dV).
+"""Co-rotational linear tetrahedra (Tanner 2001 §3: Mᵉ = ∫ρNᵀN dV, Kᵉ = ∫BᵀEB dV, Cᵉ = ∫μNᵀN dV).
 
 Formulation
 -----------

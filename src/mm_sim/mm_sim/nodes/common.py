@@ -1,6 +1,6 @@
 """What every node of the graph shares: parameters, QoS, lock-step waiting, message conversion, exit codes.
 
-Lock-step (../shared/NOTES.md): macro step n has sim time t_n = n Δt.  The lock-step topics carry
+Lock-step (README "Node graph"): macro step n has sim time t_n = n Δt.  The lock-step topics carry
 std_msgs/Float64MultiArray whose first element is the step n (their "stamp"; layouts in
 ``mm_sim.team.exchange``); a node advances from n to n + 1 only when it holds every input of step n.  All of
 them are reliable, keep-all, volatile: nothing is dropped, so the numbers cannot depend on scheduling.  The
@@ -75,6 +75,9 @@ class NodeStart:
         self.team = build_team(self.scenario)
         self.steps = steps(self.scenario, self.params["duration"])
         self.lock = Lockstep(self.node, self.params["step_timeout"], self.params["callback_delay_max"])
+        st = self.steps
+        self.node.get_logger().info(f"started: scenario {self.scenario.name} ({self.scenario.source}), {st.n} macro "
+                                    f"steps of {st.h * 1e3:g} ms ({st.n * st.h:g} s of sim time)")
 
 
 def make_node(name: str, args=None) -> Node:
@@ -220,6 +223,7 @@ def wait_for_subscribers(lock: Lockstep, publishers: list, counts: list[int]) ->
         return all(p.pub.get_subscription_count() >= c for p, c in zip(publishers, counts))
     lock.spin_until(ready, "subscribers on " + ", ".join(p.pub.topic_name for p, c in zip(publishers, counts)
                                                          if p.pub.get_subscription_count() < c))
+    lock.node.get_logger().info("subscribers matched on " + ", ".join(p.pub.topic_name for p in publishers))
 
 
 def percentiles(seconds) -> dict:

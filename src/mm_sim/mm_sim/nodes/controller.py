@@ -40,10 +40,14 @@ def main(args=None) -> None:
     first = 0
     if p["resume"]:   # join a running graph whose robots stopped without a controller
         first = _resume(lock, ctrl, robots, st)
-    infeasible = False
+    infeasible, phase = False, ""
     for n in st.control_steps():
         if n < first:
             continue
+        now = ctrl.task.phase(n * st.h).split(" (")[0]
+        if now != phase:
+            phase = now
+            node.get_logger().info(f"t = {n * st.h:.3f} s: task phase {phase}")
         states = take_states(lock, robots, n)
         us = ctrl(n * st.h, [(s.q, s.eta, s.eta_dot, s.load) for s in states])
         if 0.0 < p["corrupt_from"] <= n * st.h:   # fault injection (testing): NaN efforts from then on
@@ -61,6 +65,8 @@ def main(args=None) -> None:
                                                              if infeasible else "feasible again"))
     if p["run_dir"]:
         (Path(p["run_dir"]) / "controller.json").write_text(json.dumps({"bound": ctrl.bound}))
+    node.get_logger().info("done: QP constraints that bound: " + (", ".join(f"{g} (from t={t:.2f} s)" for g, t in
+                                                                            ctrl.bound.items()) or "none"))
     linger(node, [*efforts, qp])
 
 

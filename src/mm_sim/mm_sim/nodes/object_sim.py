@@ -83,6 +83,8 @@ def main(args=None) -> None:
         (out / "object.json").write_text(json.dumps({"steps": st.n, "sim_time_s": st.n * st.h,
                                                      "wall_time_s": wall, "step_compute_ms": percentiles(compute),
                                                      **worst}))
+    node.get_logger().info(f"done: {st.n} steps in {wall:.2f} s of wall time (real-time factor "
+                           f"{st.n * st.h / max(wall, 1e-9):.2f}x); max utilization {worst['utilization']:.3f}")
     linger(node, [*loads, *user.values()])
 
 

@@ -65,6 +65,7 @@ def main(args=None) -> None:
             writer.write_raw(topic, data, t)
 
         node.create_subscription(cls, topic, cb, LOCKSTEP_QOS, raw=True)
+    node.get_logger().info(f"recording {len(wanted)} topics into {p['output']}")
     from rclpy.executors import SingleThreadedExecutor
     ex = SingleThreadedExecutor()
     ex.add_node(node)
@@ -81,6 +82,7 @@ def main(args=None) -> None:
         pass
     finally:
         writer.close()
+        node.get_logger().info(f"closed {p['output']}: {writer.message_count()} messages")
         node.destroy_node()
 
 

@@ -91,6 +91,8 @@ def main(args=None) -> None:
         (Path(p["run_dir"]) / "monitor.json").write_text(json.dumps(
             {"min_margins": {k: list(v) for k, v in monitor.min.items()}, "events": monitor.events,
              "health": health.to_dict()}))
+    for line in [*monitor.events, *health.lines()]:
+        node.get_logger().info(line.strip())
     linger(node, list(user.values()))
 
 

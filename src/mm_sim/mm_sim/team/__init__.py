@@ -1,4 +1,4 @@
-"""The team of mobile manipulators and the deformable object as one system (seed 001 §4), without ROS.
+"""The team of mobile manipulators and the deformable object as one system (Tanner 2001 §4), without ROS.
 
 - :mod:`.exchange`: the plain data records robots and the object exchange every macro step.
 - :mod:`.robot_side` / :mod:`.object_side`: the two halves of the co-simulation.

@@ -2,7 +2,7 @@
 
 Macro step n covers [t_n, t_{n+1}], t_n = n Δt.  Robot k sends its :class:`RobotExchange` of its state at
 t_n; the object side answers with a :class:`GraspLoad` for the step.  The object side never sees joint
-states (only the operational point P_k, seed 001 Def. 1, and the operational-space model of eq. 21);
+states (only the operational point P_k, Tanner 2001 Def. 1, and the operational-space model of eq. 21);
 robots never see object nodes (only the wrench at their grasp, eq. 17).
 """
 
@@ -74,7 +74,7 @@ class GraspLoad:
 @dataclass
 class RobotState:
     """Robot → controller and stability monitor at macro step ``step`` (the node graph's /mmK/sim_state):
-    seed coordinates q, reduced speeds η and their rate η̇ [SI, seed 001 eq. 20], the efforts u held over the
+    seed coordinates q, reduced speeds η and their rate η̇ [SI, Tanner 2001 eq. 20], the efforts u held over the
     last step [N m] and the wrench W of the object on the end effector over the last step (world axes, at the
     grasp point) [N, N m].  Layout of :meth:`to_vector`: [step, q (n_q), η (n_η), η̇ (n_η), u (n_u), W (6)]."""
 

@@ -1,6 +1,6 @@
 """The object side of the co-simulation: the FE object and the grasp wrenches it returns.
 
-Exchange (the choice of ../shared/NOTES.md, justified there and in the module docstring of
+Exchange (why impedances and not bare forces: README "Coupling robots and object", and the module docstring of
 ``mm_object_fem.dynamics``): each robot k sends its operational-space model at the grasp (Λ_k and
 F_k − μ_k − ν_k, eq. 21).  The object side attaches those as bodies at the grasp frames and takes one
 implicit generalized-α step of the full FE object — the augmented object of eq. (23) with the FE object
