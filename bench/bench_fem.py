@@ -2,7 +2,7 @@
 
 A box of the bale material held at two grasp regions, in motion under gravity (so Newton really
 iterates), dt = 5 ms.  Prints DOF, median step time and the fitted slope of log(time) vs log(DOF).
-Goals (issue 3): 1k-DOF step ≤ 2 ms, slope ≤ 1.35.
+Goals: 1k-DOF step ≤ 2 ms, slope ≤ 1.35.
 """
 
 from __future__ import annotations

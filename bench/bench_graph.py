@@ -1,6 +1,6 @@
 """two_mm_beam through the node graph (``mm launch``, separate processes, no recording) at the default 5 ms
 exchange: real-time factor of the stepping and the exchange-latency distribution, measured in this one run
-(issue 6 goal: ≥ 1× real time).
+(goal: ≥ 1× real time).
 
 Exchange latency = wall time from a robot publishing its exchange record of step n to holding the object's
 grasp load of step n: two topic hops plus the object's step (its compute time is printed separately).

@@ -1,4 +1,4 @@
-"""Recorder throughput without drops and replay timing accuracy, measured in this one run (issue 7).
+"""Recorder throughput without drops and replay timing accuracy, measured in this one run.
 
 1. The recorder node (its executable, raw subscriptions, zstd 64 kB chunks) records two topics while a publisher
    process sends N messages of each as fast as reliable keep-all allows: /object/nodes (PoseArray of the beam's

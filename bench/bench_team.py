@@ -1,9 +1,9 @@
 """Real-time factors in-process, measured in this one run.
 
 - two_mm_beam_hold (hold) and a scripted lift (0.1 m over 2 s), co-simulation and monolithic reference, at the
-  shipped rates (issue 4 goal: ≥ 5× for the co-simulation);
+  shipped rates (goal: ≥ 5× for the co-simulation);
 - two_mm_beam and four_mm_bale (the carries with the centralized controller and its QP, stability margins at
-  every control step, no recording) over their whole tasks (issue 5 goals: ≥ 5× and ≥ 2×).
+  every control step, no recording) over their whole tasks (goals: ≥ 5× and ≥ 2×).
 """
 
 from __future__ import annotations

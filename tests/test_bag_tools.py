@@ -1,4 +1,4 @@
-"""Recording you can trust and the tools around it (issue 7): recovery after SIGKILL, info / export /
+"""Recording you can trust and the tools around it: recovery after SIGKILL, info / export /
 play / topic echo / hz without ros2cli, one-line errors for damaged bags."""
 
 from __future__ import annotations

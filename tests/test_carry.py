@@ -1,4 +1,4 @@
-"""The centralized augmented-object controller carrying the beam (issue 5): tracking, utilization, margins,
+"""The centralized augmented-object controller carrying the beam: tracking, utilization, margins,
 and the grasp-force constraint of the distribution QP."""
 
 from __future__ import annotations

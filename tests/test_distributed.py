@@ -1,4 +1,4 @@
-"""A distributed run (issue 7): the robot nodes in one Linux network namespace, the object simulator,
+"""A distributed run: the robot nodes in one Linux network namespace, the object simulator,
 controller and stability monitor in another, joined by a veth pair with private addresses; discovery through
 ROS_STATIC_PEERS, UDPv4 only (no shared memory).  The states equal the single-host in-process run."""
 

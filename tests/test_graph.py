@@ -1,4 +1,4 @@
-"""The ROS 2 node graph (issue 6): separate OS processes started by ``mm launch``, lock-step over topics.
+"""The ROS 2 node graph: separate OS processes started by ``mm launch``, lock-step over topics.
 
 Graph vs in-process co-simulation: identical states (bit for bit); a second run identical; identical again
 with a CPU-burning process beside it and random delays in two nodes' callbacks.  Bad parameters: one line

@@ -60,3 +60,20 @@ def test_package_declares_what_it_imports(pkg):
     declared = {e.text for e in xml.findall("exec_depend")}
     assert declared == {table[m][0] for m in used}, (pkg, sorted(declared ^ {table[m][0] for m in used}))
     assert setup_requires(pkg) == {table[m][1] for m in used}, (pkg, sorted(setup_requires(pkg) ^ {table[m][1] for m in used}))
+
+
+def test_the_project_refers_to_nothing_outside_itself():
+    """README, docs, sources, configs and tests name no file outside the repository and no issue numbers (users
+    have neither)."""
+    import subprocess
+
+    files = subprocess.run(["git", "-C", str(ROOT), "ls-files"], capture_output=True, text=True, check=True).stdout.split()
+    bad = re.compile(r"\.\./shared|NOTES\.md|CATALOG_SPEC|\bissue[- ]?\d+|\(issue\b")
+    hits = []
+    for name in files:
+        path = ROOT / name
+        if path.suffix in (".py", ".md", ".yaml", ".yml", ".urdf", ".xml", ".cfg", ".txt") or name == "Makefile":
+            for k, line in enumerate(path.read_text(errors="replace").splitlines(), 1):
+                if bad.search(line) and name != "tests/test_packaging.py":
+                    hits.append(f"{name}:{k}: {line.strip()[:80]}")
+    assert not hits, "\n".join(hits)

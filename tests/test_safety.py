@@ -1,4 +1,4 @@
-"""Safe stop when the team controller is lost (issue 7): robots brake on one profile, margins and the object's
+"""Safe stop when the team controller is lost: robots brake on one profile, margins and the object's
 utilization stay within limits, ERROR on /diagnostics, the bag is complete; bad commands are rejected."""
 
 from __future__ import annotations

@@ -1,4 +1,4 @@
-"""Stability margins (issue 5, Tanner 2001 §5): wheel normal forces against statics, and the three tip-over
+"""Stability margins (Tanner 2001 §5): wheel normal forces against statics, and the three tip-over
 measures (minimum normal force, force-angle measure, ZMP margin) reaching zero at the same load position."""
 
 from __future__ import annotations

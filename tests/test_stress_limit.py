@@ -1,5 +1,5 @@
 """The object's stress linearized in the grasp wrenches (mm_object_fem.limits.StressSensitivity) and its
-constraint in the distribution QP (issue 5: object utilization ≤ 1, von Mises part)."""
+constraint in the distribution QP (object utilization ≤ 1, von Mises part)."""
 
 from __future__ import annotations
 

@@ -1,4 +1,4 @@
-"""Team physics (issue 4): two field carriers holding the polymer beam.
+"""Team physics: two field carriers holding the polymer beam.
 
 Static hold in equilibrium, co-simulation vs the monolithic (strongly coupled) reference in a scripted
 lift, the bare exchange for contrast, the energy balance, the augmented model's condensation, recording,

@@ -1,4 +1,4 @@
-# A square timber log (issue 5 tipping scenario): L = 2.0 m, 0.12 m x 0.12 m, E = 10 GPa, nu = 0.3,
+# A square timber log (the tipping scenario): L = 2.0 m, 0.12 m x 0.12 m, E = 10 GPa, nu = 0.3,
 # rho = 650 kg/m^3 -> 18.7 kg.  Limits: 600 N per grasp (a clamping gripper), 5 MPa equivalent stress.
 object: log
 mesh:

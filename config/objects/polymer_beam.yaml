@@ -1,4 +1,4 @@
-# Straight prismatic polymer beam carried by two robots (issue 3).
+# Straight prismatic polymer beam carried by two robots.
 # L = 2.0 m, section 0.10 m wide (horizontal) x 0.05 m high, E = 0.5 GPa, nu = 0.4, rho = 1100 kg/m^3
 # -> mass 11.0 kg.  Frame elements along x, object frame at the beam's center.
 object: polymer_beam

@@ -1,4 +1,4 @@
-# Field carrier: car-like platform sized to carry mm_arm6 and half of the polymer beam (issue 4 defaults).
+# Field carrier: car-like platform sized to carry mm_arm6 and half of the polymer beam.
 # Body 120 kg (without wheels), yaw inertia 12 kg m^2 about its mass center, wheelbase 0.9 m, track 0.7 m,
 # wheel radius 0.2 m (solid 4 kg wheels), mass center 0.35 m above ground, friction 0.6.
 # Car-like as in Tanner 2001 Example 1: one steered front wheel, two fixed rear wheels; the rear wheels drive

@@ -1,4 +1,4 @@
-# Four robots carry the straw bale (issue 5): a field carrier, its Ackermann and differential-drive variants
+# Four robots carry the straw bale: a field carrier, its Ackermann and differential-drive variants
 # and a second field carrier stand beside the bale's long sides, arms reaching sideways to grasps near its
 # ends; 2 s hold, lift 0.2 m, 6 m along a path with a 90 deg left turn of radius 3 m, set down.
 # The front and rear robots stand 1.5 m apart along the heading: each base follows its own rear-axle

@@ -1,4 +1,4 @@
-# Tipping (issue 5): two field carriers carry a timber log grasped asymmetrically (0.2 m from one end,
+# Tipping: two field carriers carry a timber log grasped asymmetrically (0.2 m from one end,
 # 0.6 m from the other) around a 90 deg turn while the task asks for 320 N of tension between the grasps
 # (as when a line or hose is kept taut).  The tension pulls both end effectors inwards 1.1 m above the
 # ground: without the margin constraints (normal-force floor and friction) each robot's outer wheel

@@ -1,4 +1,4 @@
-# Two field carriers carry the polymer beam (issue 5): 2 s hold, lift 0.2 m, carry 5 m along a path with a
+# Two field carriers carry the polymer beam: 2 s hold, lift 0.2 m, carry 5 m along a path with a
 # 90 deg left turn of radius 2 m (clothoid transitions of 0.5 m) with the object at up to 0.3 m/s, set down.
 # The centralized augmented-object controller drives every robot (mm_controller/team_control.py).
 scenario: two_mm_beam

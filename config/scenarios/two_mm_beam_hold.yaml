@@ -1,4 +1,4 @@
-# Two field carriers hold the polymer beam (issue 4): grasps 0.4 m from each end, symmetric about the
+# Two field carriers hold the polymer beam: grasps 0.4 m from each end, symmetric about the
 # middle, beam across the robots' heading at 0.9 m, start in static equilibrium (solved at start-up).
 # Task: hold (two_mm_beam.yaml is the carry). Used by the team-physics tests (tests/test_team.py).
 scenario: two_mm_beam_hold

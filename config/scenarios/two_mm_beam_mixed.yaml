@@ -1,5 +1,5 @@
 # An Ackermann and a differential-drive field carrier carry the polymer beam along the two_mm_beam path
-# (issue 5).  The differential-drive base has a castor that takes no lateral load: the beam's tension pulls
+#.  The differential-drive base has a castor that takes no lateral load: the beam's tension pulls
 # its arm sideways, and its drive wheels alone must hold the yaw moment.  The distribution QP meets that with
 # the friction constraint and, where the cheapest way out would bend the beam (opposite grasp moments, no
 # net wrench), with the object's stress constraint (von Mises ≤ limit, linearized in the grasp wrenches).
