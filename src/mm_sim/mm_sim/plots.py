@@ -66,6 +66,17 @@ def _finish(fig, axes, phases, title: str) -> None:
     fig.tight_layout()
 
 
+def _top_down(fig, ax, title: str) -> None:
+    """A view of the ground plane from above: equal axes in world metres."""
+    ax.set_aspect("equal", adjustable="datalim")
+    ax.set_xlabel("x [m] (world)")
+    ax.set_ylabel("y [m] (world)")
+    ax.grid(True, alpha=0.3)
+    ax.legend(loc="best", fontsize=8)
+    ax.set_title(title)
+    fig.tight_layout()
+
+
 def figures(bag: Path | str) -> dict[str, object]:
     """{file stem: matplotlib Figure} of every figure of the bag (see the module docstring)."""
     info = bag_info(bag)
@@ -111,13 +122,7 @@ def _team_figures(bag, name: str, phases, robots: list[str], topics: dict, meta:
         xy = np.array([[m.pose.position.x, m.pose.position.y] for _, m in data[topic]])
         ax.plot(xy[:, 0], xy[:, 1], style, lw=1.0, label=label)
         ax.plot(*xy[0], "o", color=ax.lines[-1].get_color(), ms=4)
-    ax.set_aspect("equal", adjustable="datalim")
-    ax.set_xlabel("x [m] (world)")
-    ax.set_ylabel("y [m] (world)")
-    ax.grid(True, alpha=0.3)
-    ax.legend(loc="best", fontsize=8)
-    ax.set_title(f"{name}: paths seen from above (dots: start)")
-    fig.tight_layout()
+    _top_down(fig, ax, f"{name}: paths seen from above (dots: start)")
     out[f"{name}_paths"] = fig
 
     # the object: height and tracking errors
@@ -200,13 +205,7 @@ def _robot_figures(bag, name: str, robots: list[str], topics: dict) -> dict:
         ax.plot(xy[:, 0], xy[:, 1], lw=1.2, label="mass-center path")
         ax.plot(*xy[0], "go", label="start")
         ax.plot(*xy[-1], "rs", label="end")
-        ax.set_aspect("equal", adjustable="datalim")
-        ax.set_xlabel("x [m] (world)")
-        ax.set_ylabel("y [m] (world)")
-        ax.grid(True, alpha=0.3)
-        ax.legend(loc="best", fontsize=8)
-        ax.set_title(f"{name}: {r} path seen from above")
-        fig.tight_layout()
+        _top_down(fig, ax, f"{name}: {r} path seen from above")
         out[f"{r}_path"] = fig
 
         js = [m for _, m in data[f"/{r}/joint_states"]]

@@ -75,9 +75,9 @@ class NodeStart:
         self.team = build_team(self.scenario)
         self.steps = steps(self.scenario, self.params["duration"])
         self.lock = Lockstep(self.node, self.params["step_timeout"], self.params["callback_delay_max"])
-        st = self.steps
-        self.node.get_logger().info(f"started: scenario {self.scenario.name} ({self.scenario.source}), {st.n} macro "
-                                    f"steps of {st.h * 1e3:g} ms ({st.n * st.h:g} s of sim time)")
+        st = self.steps   # logged when the node first waits, i.e. after its own parameter checks passed
+        self.lock.greeting = (f"started: scenario {self.scenario.name} ({self.scenario.source}), {st.n} macro "
+                              f"steps of {st.h * 1e3:g} ms ({st.n * st.h:g} s of sim time)")
 
 
 def make_node(name: str, args=None) -> Node:
@@ -130,6 +130,7 @@ class Lockstep:
         self.executor.add_node(node)
         self.inbox: dict[str, dict[int, np.ndarray]] = {}
         self._rng = random.Random()   # delays only: they must not (and do not) change any number
+        self.greeting = ""            # an INFO line logged once, at the first wait
 
     def subscribe(self, topic: str, counted: bool = False) -> None:
         """Store every Float64MultiArray of ``topic`` by its step data[0] — or, ``counted``, by its arrival
@@ -156,6 +157,9 @@ class Lockstep:
         return box.pop(step)
 
     def spin_until(self, ready: Callable[[], bool], what: str) -> None:
+        if self.greeting:
+            self.node.get_logger().info(self.greeting)
+            self.greeting = ""
         deadline = time.monotonic() + self.timeout
         while not ready():
             if time.monotonic() > deadline:
