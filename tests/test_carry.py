@@ -36,6 +36,8 @@ def test_carry_follows_the_path_and_sets_down(carry_run):
     err = np.array(res.tracking_error)
     carrying = (t >= task.t_carry) & (t <= task.t_down)
     assert err[carrying, 0].max() <= 0.02 and np.degrees(err[carrying, 1].max()) <= 2.0
+    # regression checks at ~4x what the controller achieves (0.27 mm, 0.020 deg observed over the whole run)
+    assert err[:, 0].max() <= 1.0e-3 and np.degrees(err[:, 1].max()) <= 0.08
     assert err[-1, 0] <= 0.005
     # the object went around the corner: 90° of yaw and the path's end position
     p_end, R_end = res.object_pose[-1]          # world ← object frame

@@ -78,8 +78,10 @@ def test_static_hold_shares_the_weight(tmp_path):
     last = t >= t[-1] - 0.5
     total = fz[last].sum(axis=1).mean()
     assert abs(total / weight - 1.0) <= 0.005, (total, weight)
+    assert abs(total / weight - 1.0) <= 1e-9, (total, weight)     # regression: 1.2e-10 observed
     share = fz[last].mean(axis=0) / total
     assert np.all(np.abs(share - 0.5) <= 0.01), share
+    assert np.all(np.abs(share - 0.5) <= 1e-10), share            # regression: 1.5e-11 observed
     # the start is a true equilibrium: the object does not move and the grasps stay where they were put
     z = np.array([p[2] for p, _ in res.object_pose])
     assert np.ptp(z) < 1e-7
@@ -118,6 +120,9 @@ def test_cosimulation_matches_monolithic_lift(lift_runs):
     assert pm[-1, 2] - pm[0, 2] == pytest.approx(0.1, abs=2e-3)  # the lift happened
     assert np.linalg.norm(pc - pm, axis=1).max() <= 1e-3
     assert angle_deg(Rc, Rm).max() <= 0.1
+    # regression checks at ~5x what the co-simulation achieves (8.5e-8 m, 1.9e-5 deg observed)
+    assert np.linalg.norm(pc - pm, axis=1).max() <= 5e-7
+    assert angle_deg(Rc, Rm).max() <= 1e-4
 
 
 def test_monolithic_keeps_the_grasp_ties(lift_runs):
@@ -140,6 +145,8 @@ def test_cosimulation_stable_at_twice_the_macro_step(tmp_path, lift_runs):
     assert np.all(np.isfinite(p2)) and t2[-1] == pytest.approx(5.0)
     assert np.linalg.norm(p2 - pm[idx], axis=1).max() <= 1e-3
     assert angle_deg(R2, Rm[idx]).max() <= 0.1
+    assert np.linalg.norm(p2 - pm[idx], axis=1).max() <= 4e-5     # regression: 7.4e-6 m observed
+    assert angle_deg(R2, Rm[idx]).max() <= 5e-3                    # regression: 1.0e-3 deg observed
 
 
 def test_bare_exchange_fails_at_the_same_step(tmp_path, lift_runs):
