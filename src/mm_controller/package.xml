@@ -9,7 +9,7 @@
   <exec_depend>mm_dynamics</exec_depend>
   <exec_depend>python3-numpy</exec_depend>
   <exec_depend>pinocchio</exec_depend>
-  <exec_depend>proxsuite</exec_depend>
+  <exec_depend>python3-daqp-pip</exec_depend>
   <test_depend>python3-pytest</test_depend>
   <export>
     <build_type>ament_python</build_type>

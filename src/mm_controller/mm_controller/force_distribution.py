@@ -1,4 +1,4 @@
-"""Force distribution among the robots as a QP (proxsuite, dense): tracking soft, safety hard (Tanner 2001 §4–5).
+"""Force distribution among the robots as a QP (daqp, dense active set): tracking soft, safety hard (Tanner 2001 §4–5).
 
 Variables: G = [G_1; …; G_m], the wrench each grasp exerts on the object (force [N]; moment [N m] about the
 grasp point; world axes).  The object's net wrench at its mass center is A G with A_k = [[I, 0], [[r_k]×, I]],
@@ -28,31 +28,9 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 
 import numpy as np
-import proxsuite
+import daqp
 
 from mm_dynamics.geometry import skew
-
-
-def _polish(H, g, C, u, x: np.ndarray) -> np.ndarray:
-    """The QP's solution recomputed from its active set: the KKT system of the active rows, solved by numpy.
-
-    proxsuite's iterates are not bit-reproducible from one process to the next (measured: identical inputs,
-    solutions differing by 1e-43 on near-zero components, which the stiff tie amplified to 1e-12 m within
-    0.6 s of two_mm_beam); the node graph must give the in-process numbers, so the returned distribution is
-    a function of (H, g, C, u) and the active set only.  Kept only if it is feasible and its multipliers are
-    non-negative (else proxsuite's solution is returned)."""
-    n = x.size
-    if not len(u):
-        return np.linalg.solve(H, -g)
-    scale = 1e-7 * max(1.0, float(np.abs(u).max()))
-    act = u - C @ x <= scale
-    A = C[act]
-    kkt = np.block([[H, A.T], [A, np.zeros((len(A), len(A)))]])
-    sol = np.linalg.lstsq(kkt, np.concatenate([-g, u[act]]), rcond=None)[0]
-    xp, lam = sol[:n], sol[n:]
-    if np.all(C @ xp <= u + scale) and np.all(lam >= -1e-9 * max(1.0, float(np.abs(lam).max(initial=0.0)))):
-        return xp
-    return x
 
 
 def object_wrench_map(grasp_points: np.ndarray, center: np.ndarray) -> np.ndarray:
@@ -82,7 +60,7 @@ class RobotLimits:
     W0: np.ndarray              # (6,) the load the linearization is about
 
 
-MAX_ITER = 2000        # proxsuite iterations per solve
+MAX_ITER = 2000        # active-set iterations per solve (the shipped scenarios need far fewer)
 VIOLATION_TOL = 1e-6   # a returned solution violating a row by more than this share of its scale is flagged
 
 
@@ -120,7 +98,7 @@ def least_violation(H, g, C, u, x: np.ndarray) -> np.ndarray:
     """The solution of min ½xᵀHx + gᵀx subject to C x ≤ u that breaks the constraints least, for a QP with no
     feasible point: phase 1 finds the smallest scaled violations s* (min ½‖s‖² + 10⁻⁶ (½xᵀHx + gᵀx) subject
     to C_i x / σ_i − s_i ≤ u_i / σ_i, σ_i the rows' scales at ``x``); phase 2 minimizes the objective with
-    every row relaxed by exactly that much.  Both phases are polished on their active sets (``_polish``)."""
+    every row relaxed by exactly that much."""
     n, mrows = x.size, len(u)
     sigma = np.maximum(1.0, np.maximum(np.abs(u), np.abs(C) @ np.abs(x)))
     Cs, us = C / sigma[:, None], u / sigma
@@ -128,29 +106,32 @@ def least_violation(H, g, C, u, x: np.ndarray) -> np.ndarray:
     H1 = np.block([[eps * H, np.zeros((n, mrows))], [np.zeros((mrows, n)), np.eye(mrows)]])
     g1 = np.concatenate([eps * g, np.zeros(mrows)])
     C1 = np.hstack([Cs, -np.eye(mrows)])
-    z = _polish(H1, g1, C1, us, _solve(H1, g1, C1, us)[0])
+    z = _solve(H1, g1, C1, us)[0]
     relaxed = u + sigma * np.maximum(z[n:], 0.0) * (1.0 + 1e-9) + 1e-12 * sigma
-    return _polish(H, g, C, relaxed, _solve(H, g, C, relaxed)[0])
+    return _solve(H, g, C, relaxed)[0]
 
 
 def _solve(H, g, C, u) -> tuple[np.ndarray, str]:
-    """proxsuite's dense solution of min ½xᵀHx + gᵀx subject to C x ≤ u, and its status."""
-    n = H.shape[0]
-    qp = proxsuite.proxqp.dense.QP(n, 0, len(u))
-    qp.settings.eps_abs = 1e-9
-    # proxsuite's default infeasibility tolerances (1e-4) declared feasible problems with the stress rows
-    # (many near-parallel rows in utilization units) primal infeasible and returned G = 0
-    qp.settings.eps_primal_inf = 1e-12
-    qp.settings.eps_dual_inf = 1e-12
-    qp.settings.initial_guess = proxsuite.proxqp.InitialGuess.NO_INITIAL_GUESS
-    # with infeasibility detection that strict, an infeasible problem runs to max_iter (default 10⁴, seconds
-    # per solve): feasible ones of the shipped scenarios need ≤ 170 iterations; an unconverged result is
-    # caught by the violation check of ``distribute``
-    qp.settings.max_iter = MAX_ITER
-    qp.init(H, g, None, None, C if len(u) else None, -1e20 * np.ones(len(u)) if len(u) else None,
-            u if len(u) else None)
-    qp.solve()
-    return np.array(qp.results.x), str(qp.results.info.status).split(".")[-1]
+    """min ½xᵀHx + gᵀx subject to C x ≤ u by daqp (a dense dual active-set solver): (x, exit flag name).
+
+    An active-set method's answer is a function of (H, g, C, u) alone — the same floating-point operations in
+    every process, no iteration count that depends on timing or threads — so the node graph gets the
+    in-process numbers without a re-solve on top.  Nearly parallel rows (the stress rows of adjacent elements
+    differ little) are handled by daqp's LDLᵀ updates of the active set, which add a row only while it keeps
+    the factorization positive (a row nearly dependent on the active ones is not added twice); the primal
+    tolerance (1e-10, rows ~1 in utilization units) keeps the returned point inside every row to well below the
+    flagged violation VIOLATION_TOL."""
+    m = len(u)
+    if not m:
+        return np.linalg.solve(H, -g), "SOLVED"
+    x, _, flag, _ = daqp.solve(np.ascontiguousarray(H), np.ascontiguousarray(g), np.ascontiguousarray(C),
+                               np.ascontiguousarray(u), np.full(m, -1e30), np.zeros(m, dtype=np.int32),
+                               primal_tol=1e-10, iter_limit=MAX_ITER)
+    return np.asarray(x), _DAQP_FLAGS.get(int(flag), f"flag {int(flag)}")
+
+
+_DAQP_FLAGS = {1: "SOLVED", 2: "SOLVED (soft constraints violated)", -1: "PRIMAL INFEASIBLE", -2: "CYCLING",
+               -3: "UNBOUNDED", -4: "ITERATION LIMIT", -5: "NONCONVEX", -6: "OVERDETERMINED INITIAL ACTIVE SET"}
 
 
 @dataclass
@@ -220,8 +201,7 @@ def distribute(A: np.ndarray, W_req: np.ndarray, G_nom: np.ndarray, robots: list
     rows = blocks
     C = np.vstack(rows) if rows else np.zeros((0, n))
     u = np.concatenate(ub) if ub else np.zeros(0)
-    x, status = _solve(H, g, C, u)
-    G = _polish(H, g, C, u, x)
+    G, status = _solve(H, g, C, u)
     least = bool(len(u)) and constraint_violation(C, u, G).max() > VIOLATION_TOL
     if least:   # no solution within the constraints: command the one that breaks them least
         G = least_violation(H, g, C, u, G)
