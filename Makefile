@@ -30,6 +30,7 @@ bench: $(STAMP)
 	$(PY) bench/bench_dynamics.py
 	$(PY) bench/bench_fem.py
 	$(PY) bench/bench_team.py
+	$(PY) bench/bench_budget.py
 	$(PY) bench/bench_graph.py
 	$(PY) bench/bench_recorder.py
 
