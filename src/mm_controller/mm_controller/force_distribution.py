@@ -145,6 +145,9 @@ class StressLimits:
 
 
 GROUPS = ("normal", "friction", "grasp_force", "torque", "stress")
+_S4 = np.array([[1.0, 1.0], [1.0, -1.0], [-1.0, 1.0], [-1.0, -1.0]])   # the friction pyramid's sign pairs
+_GRASP_ROWS = np.hstack([np.array([[sx, sy, sz] for sx in (1.0, -1.0) for sy in (1.0, -1.0) for sz in (1.0, -1.0)]),
+                         np.zeros((8, 3))])   # |G_x| + |G_y| + |G_z| ≤ f_max as 8 rows
 DISTRIBUTION_LABELS = ("max_violation", "least_violation", "tracking_residual", "active:" + ",".join(GROUPS),
                        "violation:" + ",".join(GROUPS))
 
@@ -164,53 +167,59 @@ def distribute(A: np.ndarray, W_req: np.ndarray, G_nom: np.ndarray, robots: list
     if G_prev is not None:
         H = H + w_smooth * np.eye(n)
         g = g - w_smooth * G_prev
-    blocks, ub, tags = [], [], []
-    S4 = np.array([[1.0, 1.0], [1.0, -1.0], [-1.0, 1.0], [-1.0, -1.0]])
-    S8 = np.array([[sx, sy, sz] for sx in (1.0, -1.0) for sy in (1.0, -1.0) for sz in (1.0, -1.0)])
+    # the rows of every group, written in place into one C (the robots' rows touch only their own 6 columns)
+    has_grasp = en["grasp_force"] and grasp_force_limit is not None
+    sizes = []
+    for r in robots:
+        w, nt = len(r.normal), int(np.isfinite(r.u_max).sum())
+        sizes.append((w * en["normal"], 4 * w * en["friction"], 8 * has_grasp, 2 * nt * en["torque"]))
+    n_stress = len(stress.vm) if en["stress"] and stress is not None else 0
+    m = sum(map(sum, sizes)) + n_stress
+    C, u = np.zeros((m, n)), np.empty(m)
+    tag = np.empty(m, dtype=np.int64)          # index into GROUPS of every row
+    row = 0
 
-    def add(k, rows6, bounds, tag):
-        full = np.zeros((len(rows6), n))
-        full[:, 6 * k:6 * k + 6] = rows6
-        blocks.append(full)
-        ub.append(np.asarray(bounds, float))
-        tags.extend([tag] * len(rows6))
+    def put(k, rows6, bounds, group):
+        nonlocal row
+        end = row + len(rows6)
+        C[row:end, 6 * k:6 * k + 6] = rows6
+        u[row:end] = bounds
+        tag[row:end] = GROUPS.index(group)
+        row = end
 
     for k, r in enumerate(robots):
         G0 = -r.W0
         if en["normal"]:  # N + D (W − W⁰) ≥ N_min with W = −G:  D G ≤ N − N_min + D G⁰
-            add(k, r.D, r.normal - r.n_min + r.D @ G0, "normal")
+            put(k, r.D, r.normal - r.n_min + r.D @ G0, "normal")
         if en["friction"]:
-            # per wheel j: s·F_t,j(G) ≤ η N_j(G), F_t = F_t⁰ + T (G − G⁰), N = N⁰ − D (G − G⁰)
-            for j in range(len(r.normal)):
-                Tj = r.T[2 * j:2 * j + 2]
-                rows = S4 @ Tj + r.friction * r.D[j]
-                add(k, rows, r.friction * r.normal[j] - S4 @ r.tangential[2 * j:2 * j + 2] + rows @ G0, "friction")
-        if en["grasp_force"] and grasp_force_limit is not None:
-            rows = np.zeros((8, 6))
-            rows[:, :3] = S8
-            add(k, rows, np.full(8, grasp_force_limit), "grasp_force")
+            # per wheel j and sign pair s: s·F_t,j(G) ≤ η N_j(G), F_t = F_t⁰ + T (G − G⁰), N = N⁰ − D (G − G⁰)
+            w = len(r.normal)
+            rows = (np.einsum("ab,jbc->jac", _S4, r.T.reshape(w, 2, 6)) + r.friction * r.D[:, None, :]).reshape(4 * w, 6)
+            bounds = (r.friction * r.normal[:, None] - r.tangential.reshape(w, 2) @ _S4.T).ravel() + rows @ G0
+            put(k, rows, bounds, "friction")
+        if has_grasp:
+            put(k, _GRASP_ROWS, np.full(8, grasp_force_limit), "grasp_force")
         if en["torque"]:
             ok = np.isfinite(r.u_max)
             U, c = r.U[ok], r.u0[ok] - r.U[ok] @ G0
-            add(k, np.vstack([U, -U]), np.concatenate([r.u_max[ok] - c, r.u_max[ok] + c]), "torque")
-    if en["stress"] and stress is not None:
+            put(k, np.vstack([U, -U]), np.concatenate([r.u_max[ok] - c, r.u_max[ok] + c]), "torque")
+    if n_stress:
         A_u = stress.A / stress.limit           # in utilization units: rows scaled like the others' (~1)
-        blocks.append(A_u)
-        ub.append(1.0 - stress.vm / stress.limit + A_u @ stress.G_now)
-        tags.extend(["stress"] * len(stress.vm))
-    rows = blocks
-    C = np.vstack(rows) if rows else np.zeros((0, n))
-    u = np.concatenate(ub) if ub else np.zeros(0)
+        C[row:] = A_u
+        u[row:] = 1.0 - stress.vm / stress.limit + A_u @ stress.G_now
+        tag[row:] = GROUPS.index("stress")
     G, status = _solve(H, g, C, u)
-    least = bool(len(u)) and constraint_violation(C, u, G).max() > VIOLATION_TOL
+    least = bool(m) and constraint_violation(C, u, G).max() > VIOLATION_TOL
     if least:   # no solution within the constraints: command the one that breaks them least
         G = least_violation(H, g, C, u, G)
     active = {grp: False for grp in GROUPS}
     violation = {grp: 0.0 for grp in GROUPS}
-    if len(u):
-        slack = u - C @ G
-        for t, sl, v in zip(tags, slack, constraint_violation(C, u, G)):
-            if sl < 1e-6 * max(1.0, abs(G).max()):
-                active[t] = True
-            violation[t] = max(violation[t], float(v))
+    if m:
+        slack_active = (u - C @ G) < 1e-6 * max(1.0, abs(G).max())
+        viol = constraint_violation(C, u, G)
+        for i, grp in enumerate(GROUPS):
+            sel = tag == i
+            if sel.any():
+                active[grp] = bool(slack_active[sel].any())
+                violation[grp] = max(0.0, float(viol[sel].max()))
     return Distribution(G, status, float(np.linalg.norm(A @ G - W_req)), active, violation, least)
