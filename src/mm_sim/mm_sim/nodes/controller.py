@@ -11,6 +11,7 @@ the controller was lost: the carry goes on from where the team stands) and ``cor
 from __future__ import annotations
 
 import json
+import os
 from pathlib import Path
 
 import numpy as np
@@ -26,6 +27,11 @@ from .common import (ArrayPublisher, DictPublisher, NodeStart, ParameterError, l
 
 
 def main(args=None) -> None:
+    # UDP only for this process: a controller that dies by SIGKILL (the safe-stop case) must not leave a
+    # shared-memory port of its readers locked — seen here: the recorder, which now reads /controller/distribution,
+    # received nothing more from any node after the controller was killed mid-write.  The lock-step and the robots'
+    # fault handling do not depend on the transport; the messages are small.
+    os.environ.setdefault("FASTDDS_BUILTIN_TRANSPORTS", "UDPv4")
     boot = NodeStart("controller", {"corrupt_from": (float, 0.0), "resume": (bool, False)}, args)
     node, p, sc, team, st, lock = boot.node, boot.params, boot.scenario, boot.team, boot.steps, boot.lock
     ctrl = team.controller
