@@ -221,7 +221,7 @@ def test_an_unfinished_task_is_flagged(tmp_path):
     assert 1e-6 < err[0] < 0.02
     tight = load_scenario(scenario_copy(BEAM, tmp_path, lambda d: (short(d), d["task"].update(
         goal_tolerance={"position": 1e-6})), "tight.yaml"))
-    health = RunHealth(tight, tight.duration, res.team.task)
+    health = RunHealth(tight, res.team.task)
     health.finish(res.t[-1], err)
     assert health.flagged and health.status(res.t[-1])["level"] == 2
     assert any(f"task not finished at t={res.t[-1]:.3f} s: the object" in ln for ln in health.lines())

@@ -77,6 +77,12 @@ class Distribution:
     def max_violation(self) -> float:
         return max(self.violation.values(), default=0.0)
 
+    @staticmethod
+    def flags_from_vector(x: np.ndarray) -> tuple[bool, dict]:
+        """(least-violation flag, violation per group) back from a ``vector()``."""
+        k = 3 + len(GROUPS)
+        return bool(x[1]), dict(zip(GROUPS, (float(v) for v in x[k:k + len(GROUPS)])))
+
     def vector(self) -> np.ndarray:
         """[max violation, least-violation flag (0/1), tracking residual, active flag per group, violation
         per group] (labels: DISTRIBUTION_LABELS)."""

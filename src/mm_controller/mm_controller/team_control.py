@@ -240,7 +240,6 @@ class CarryController:
 
     def _distribute(self, p_now, G_nom, own, maps, states, t: float, stress: StressLimits | None) -> np.ndarray:
         cfg = self.distribution
-        m = len(self.robots)
         A = object_wrench_map(p_now, p_now.mean(axis=0))
         if cfg.internal_force:
             # the setpoint ramps in over the initial hold (a step of internal force would jolt the bases)

@@ -65,11 +65,11 @@ def utilization_where(grasps: dict, elements) -> str:
 
 
 class RunHealth:
-    """See the module docstring.  ``carry``: the controller's CarryTask (None for hold / lift tasks);
-    ``duration``: the run's length [s] (the scenario's own, or a shorter ``--duration``)."""
+    """See the module docstring.  ``carry``: the controller's CarryTask (None for hold / lift tasks); whether
+    a run was cut short follows from the time ``finish`` is called at against the scenario's own duration."""
 
-    def __init__(self, scenario: Scenario, duration: float, carry=None) -> None:
-        self.scenario, self.duration, self.carry = scenario, float(duration), carry
+    def __init__(self, scenario: Scenario, carry=None) -> None:
+        self.scenario, self.carry = scenario, carry
         self.flags: dict[str, Flag] = {}
         self.current: dict[str, tuple[int, str]] = {}    # kind -> (level, message) holding now
         self.period: dict[str, tuple[float, str]] = {}   # QP conditions since the last status: (value, message)
@@ -101,7 +101,7 @@ class RunHealth:
     def distribution(self, t: float, least_violation: bool, violation: dict) -> None:
         """One control step's distribution QP: whether the least-violation solution was commanded and the
         scaled violation per constraint group."""
-        self.violation_now = max(violation.values(), default=0.0)
+        self.violation_now = max(violation.values(), default=0.0)  # per GROUPS entry (Distribution.violation)
         if least_violation and self.violation_now > VIOLATION_TOL:
             worst = max(GROUPS, key=lambda g: violation.get(g, 0.0))
             where = f"{worst} constraints"

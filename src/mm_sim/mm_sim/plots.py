@@ -87,7 +87,7 @@ def figures(bag: Path | str) -> dict[str, object]:
     robots = sorted({t.split("/")[1] for t in topics if t.endswith("/odom")})
     if "/object/pose" in topics:
         return _team_figures(bag, name, phases, robots, topics, meta)
-    return _robot_figures(bag, name, robots, topics)
+    return _robot_figures(bag, name, robots)
 
 
 def plot_bag(bag: Path | str, out_dir: Path | str) -> list[Path]:
@@ -193,7 +193,7 @@ def _team_figures(bag, name: str, phases, robots: list[str], topics: dict, meta:
     return out
 
 
-def _robot_figures(bag, name: str, robots: list[str], topics: dict) -> dict:
+def _robot_figures(bag, name: str, robots: list[str]) -> dict:
     plt = _plt()
     data = decoded_messages(bag, [f"/{r}/{k}" for r in robots for k in ("odom", "joint_states")])
     out = {}

@@ -32,13 +32,12 @@ from .conversions import (DIAGNOSTIC_ARRAY, FLOAT64_MULTI_ARRAY, JOINT_STATE, MA
                           POSE_STAMPED, WRENCH_STAMPED, msg_from_diagnostics, msg_from_distribution,
                           msg_from_joint_state, msg_from_nodes, msg_from_object_markers, msg_from_odometry,
                           msg_from_pose, msg_from_stability, msg_from_utilization, msg_from_wrench)
-from .health import RunHealth
+from .health import LEVELS, RunHealth
 from .runner import joint_state_arrays
 from .scenario import Scenario, run_description
 from .team.assembly import build_team, smooth_step
 from .team.coupled import TeamSimulation
 
-LEVELS = ("OK", "WARN", "ERROR")
 RECOVERY = 20  # control steps a lower level must hold before it is reported
 
 
@@ -221,7 +220,7 @@ def run_team(scenario: Scenario, duration: float | None = None, record: Path | N
         _topics(writer, team)
     E0 = team.energy()
     res = TeamResult(scenario, team, duration, 0.0, Path(record) if record is not None else None)
-    res.health = RunHealth(scenario, n_steps * scenario.macro_step, team.task)
+    res.health = RunHealth(scenario, team.task)
     control_every = team.robots[0].control_every
     start = time.perf_counter()
     monitor = Monitor(team, Thresholds(scenario.warn_fraction, scenario.n_min_fraction))

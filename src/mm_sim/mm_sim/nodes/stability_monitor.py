@@ -16,7 +16,7 @@ from __future__ import annotations
 import json
 from pathlib import Path
 
-from mm_controller.force_distribution import GROUPS
+from mm_controller.force_distribution import Distribution
 from mm_controller.stability import Thresholds
 
 from ..health import RunHealth
@@ -41,7 +41,7 @@ def main(args=None) -> None:
     if p["recording"]:
         wait_for_subscribers(lock, list(user.values()), [1] * len(user))
     monitor = Monitor(team, Thresholds(sc.warn_fraction, sc.n_min_fraction))
-    health = RunHealth(sc, st.n * st.h, team.task)
+    health = RunHealth(sc, team.task)
     side = team.object
     n_elements = len(side.integrator.obj.cells)
     last_error = [(0.0, 0.0)]
@@ -65,8 +65,8 @@ def main(args=None) -> None:
                         f"{DISTRIBUTION_TOPIC} of step {n}")
         if n not in box:
             return
-        x = box.pop(n)
-        health.distribution(n * st.h, bool(x[2]), dict(zip(GROUPS, x[9:9 + len(GROUPS)])))
+        least, violation = Distribution.flags_from_vector(box.pop(n)[1:])   # data[0] is the step
+        health.distribution(n * st.h, least, violation)
 
     def publish(n: int) -> None:
         observe_object(n)
