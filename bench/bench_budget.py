@@ -6,6 +6,7 @@ is counted once, in the inner part), wrapped where their callers look them up:
 
 | part | functions |
 |---|---|
+| state evaluation | ``evaluate`` (every RK4 stage, the step's end state: S, Ṡη, CRBA, RNEA, frames) |
 | robot dynamics | ``forward_dynamics`` (RK4 substeps, the step's end) |
 | operational space | ``operational_space``, ``ee_motion`` |
 | ground reactions | ``wheel_ground_reactions`` |
@@ -63,12 +64,13 @@ def instrument(budget: Budget) -> None:
     from mm_object_fem.dynamics import GeneralizedAlpha
     from mm_object_fem.limits import StressSensitivity
 
-    for mod, name, part in [(integrator, "forward_dynamics", "robot dynamics"),
+    for mod, name, part in [(integrator, "evaluate", "state evaluation"),
+                            (robot_side, "evaluate", "state evaluation"),
+                            (integrator, "forward_dynamics", "robot dynamics"),
                             (robot_side, "forward_dynamics", "robot dynamics"),
                             (robot_side, "operational_space", "operational space"),
                             (robot_side, "ee_motion", "operational space"),
                             (team_control, "operational_space", "operational space"),
-                            (team_control, "ee_motion", "operational space"),
                             (team_control, "wheel_ground_reactions", "ground reactions"),
                             (stability, "wheel_ground_reactions", "ground reactions"),
                             (team_control, "augmented_object_model", "augmented model"),
@@ -88,11 +90,11 @@ def run(name: str, duration: float | None):
 
     sc = load_scenario(ROOT / "config" / "scenarios" / f"{name}.yaml")
     res = run_team(sc, duration=duration)
-    return res.wall_time, int(round(res.duration / sc.macro_step))
+    return res.wall_time, int(round(res.duration / sc.macro_step)), len(res.team.robots)
 
 
-PARTS = ("robot dynamics", "operational space", "ground reactions", "augmented model", "actuator maps", "QP",
-         "stress model", "object FE", "margins", "utilization")
+PARTS = ("state evaluation", "robot dynamics", "operational space", "ground reactions", "augmented model",
+         "actuator maps", "QP", "stress model", "object FE", "margins", "utilization")
 
 
 def main() -> int:
@@ -107,7 +109,7 @@ def main() -> int:
     rows = {}
     for n in names:
         budget.total = {}
-        wall, steps = run(n, duration)
+        wall, steps, _ = run(n, duration)
         parts = {p: 1e3 * budget.total.get(p, 0.0) / steps for p in PARTS}
         parts["bookkeeping"] = 1e3 * wall / steps - sum(parts.values())
         rows[n] = (parts, 1e3 * wall / steps, 1e3 * plain[n][0] / plain[n][1])

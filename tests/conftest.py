@@ -44,6 +44,17 @@ def ackermann():
     return build("ackermann4")
 
 
+def steering_law(wi, phi: float) -> tuple[float, float, float]:
+    """(φ^w, dφ^w/dφ, d²φ^w/dφ²) of steered wheel ``wi`` (a WheelIndex) at group angle φ [rad]: the steering
+    coupling law itself (``kernels.steering_angle_kernel``), outside the state evaluation."""
+    from mm_dynamics import kernels
+
+    st = wi.spec.steering
+    coupling = kernels.COUPLING_IDENTITY if st.coupling == "identity" else kernels.COUPLING_ACKERMANN
+    length = wi.spec.position[0] - st.rear_axle_x
+    return kernels.steering_angle_kernel(coupling, length, wi.spec.position[1], phi)
+
+
 ALL_ROBOTS = ["example1_tricycle", "example1_tricycle_arm", "diff_drive_castor", "ackermann4"]
 
 

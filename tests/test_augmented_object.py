@@ -10,6 +10,7 @@ import pinocchio as pin
 from conftest import CONFIG, build
 from mm_controller.augmented import augmented_object_model
 from mm_dynamics.dynamics import operational_space
+from mm_dynamics.state import evaluated
 from mm_object_fem.config import GraspRegion, load_object_spec
 from mm_object_fem.grasp import condensed_at_grasps
 from mm_object_fem.model import build_object
@@ -26,11 +27,13 @@ def test_single_robot_holding_the_bale_is_khatibs_augmented_object():
     mm = build("example1_tricycle_arm")
     q = mm.neutral_seed()
     eta = np.zeros(mm.n_eta)
-    osp = operational_space(mm, q, eta)
-    qp = mm.pin_configuration(q)
-    pin.forwardKinematics(mm.model, mm.data, qp)
-    pin.updateFramePlacements(mm.model, mm.data)
-    R_ee = mm.data.oMf[mm.ee_frame].rotation
+    d = evaluated(mm, q, eta)
+    osp = operational_space(mm, d)
+    qp = d.q_pin
+    data = mm.model.createData()
+    pin.forwardKinematics(mm.model, data, qp)
+    pin.updateFramePlacements(mm.model, data)
+    R_ee = data.oMf[mm.ee_frame].rotation
     # the bale as a rigid body, closed form, placed with its grasp point at the end effector
     m = obj.total_mass()
     a, b, c = 1.2, 0.8, 0.6
@@ -40,8 +43,7 @@ def test_single_robot_holding_the_bale_is_khatibs_augmented_object():
     merged = build("example1_tricycle_arm")
     frame = merged.model.frames[merged.ee_frame]
     merged.model.inertias[frame.parentJoint] += frame.placement.act(Y_ee)
-    merged.data = merged.model.createData()
-    expected = operational_space(merged, q, eta).Lambda
+    expected = operational_space(merged, evaluated(merged, q, eta)).Lambda  # its data is created after the merge
 
     aug = augmented_object_model(cond.M0, cond.C0, cond.K0, np.array([grasp]), np.eye(3)[None],
                                  np.array([grasp]), np.eye(3)[None], np.zeros(6),

@@ -5,7 +5,8 @@ from __future__ import annotations
 import numpy as np
 from scipy.integrate import solve_ivp
 
-from mm_dynamics.nonholonomic import velocity_maps
+from conftest import steering_law
+from mm_dynamics.state import evaluated
 
 
 def test_differential_drive_follows_icc_arc(diff_drive):
@@ -18,7 +19,7 @@ def test_differential_drive_follows_icc_arc(diff_drive):
         q0 = np.zeros(mm.n_seed)
         q0[:3] = [0.3, -0.2, 0.7]
         q0[3] = np.pi  # castor trailing behind its swivel
-        sol = solve_ivp(lambda t, q: velocity_maps(mm, q, eta)[2], (0, 10), q0, method="DOP853",
+        sol = solve_ivp(lambda t, q: evaluated(mm, q, eta).qdot_seed, (0, 10), q0, method="DOP853",
                         rtol=1e-13, atol=1e-13, dense_output=True)
         omega = (v_r - v_l) / L
         R = 0.5 * L * (v_r + v_l) / (v_r - v_l)
@@ -42,16 +43,19 @@ def test_ackermann_wheel_angles(ackermann):
     for phi in [0.05, 0.3, 0.6, -0.4]:
         q = np.zeros(mm.n_seed)
         q[3] = phi
-        steer = mm.steering_angles(q)
+        steer = [steering_law(wi, phi) if wi.group >= 0 else (0.0, 0.0, 0.0) for wi in mm.wheels]
         left, right = steer[0][0], steer[1][0]
         inner, outer = (left, right) if phi > 0 else (right, left)
         assert abs(abs(1 / np.tan(outer) - 1 / np.tan(inner)) - d / l) < 1e-12   # Moshayedi 2022 eq. (143)
         assert abs(inner) > abs(outer)
         # all four wheel axles meet at one point (no lateral skid): twist from S has one ICR
-        S, _, _ = velocity_maps(mm, q, np.array([1.0, 0.0]))
+        data = evaluated(mm, q, np.array([1.0, 0.0]))
+        S = data.S
         vx, vy, w = S[:3, 0]
         icr = np.array([-vy / w, vx / w])
         for k, wi in enumerate(mm.wheels):
             beta = steer[k][0] if wi.group >= 0 else 0.0
+            if wi.group >= 0:
+                assert data.q_pin[wi.steer_q] == beta  # the configuration's steered angle is the law's
             rel = icr - np.array(wi.spec.position)
             assert abs(rel @ np.array([np.cos(beta), np.sin(beta)])) < 1e-9  # ICR on the axle line

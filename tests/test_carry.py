@@ -195,7 +195,7 @@ def test_margin_normals_equal_the_motion_in_the_turn(tmp_path):
 
     from mm_controller.stability import stability_margins
     from mm_dynamics.integrator import rk4_step
-    from mm_dynamics.nonholonomic import constrained_state
+    from mm_dynamics.state import RobotData, evaluated
     from mm_sim.scenario import load_scenario
     from mm_sim.team.assembly import build_team
 
@@ -205,19 +205,22 @@ def test_margin_normals_equal_the_motion_in_the_turn(tmp_path):
     for r in team.robots:
         mm = r.mm
         assert abs(r.eta[0]) > 0.1 and abs(r.q[3]) > 0.2  # driving and steering
-        rep = stability_margins(mm, r.q, r.eta, r.eta_dot, r.u, r.load)
-        model, data = mm.model, mm.data
+        rep = stability_margins(mm, r.data, r.eta_dot, r.u, r.load)
+        model = mm.model
+        data = model.createData()
 
         def momentum_about(q, eta, O):
-            _, _, _, qp, v = constrained_state(mm, q, eta)
+            st = evaluated(mm, q, eta)
+            qp, v = st.q_pin, st.v
             pin.computeCentroidalMomentum(model, data, qp, v)
             c = data.com[0].copy()
             return np.concatenate([data.hg.linear, data.hg.angular + np.cross(c - O, data.hg.linear)]), c, qp
 
         def shifted(dt):
-            q, eta = r.q, r.eta
+            q, eta = r.q.copy(), r.eta.copy()
+            scratch = RobotData(mm)
             for _ in range(2):
-                q, eta, _ = rk4_step(mm, 0.0, q, eta, dt / 2, lambda t, a, b: r.u, lambda t, a, b: r.load)
+                q, eta, _ = rk4_step(mm, scratch, 0.0, q, eta, dt / 2, lambda t, d: r.u, lambda t, d: r.load)
             return q, eta
 
         _, c, qp = momentum_about(r.q, r.eta, np.zeros(3))

@@ -8,13 +8,15 @@ import pytest
 
 from conftest import build
 from mm_dynamics.inverse_kinematics import UnreachableGrasp, solve_arm_ik
+from mm_dynamics.state import evaluated
 
 
 def _ee(mm, q):
-    qp = mm.pin_configuration(q)
-    pin.forwardKinematics(mm.model, mm.data, qp)
-    pin.updateFramePlacement(mm.model, mm.data, mm.ee_frame)
-    return mm.data.oMf[mm.ee_frame].copy()
+    qp = evaluated(mm, q, np.zeros(mm.n_eta)).q_pin
+    data = mm.model.createData()
+    pin.forwardKinematics(mm.model, data, qp)
+    pin.updateFramePlacement(mm.model, data, mm.ee_frame)
+    return data.oMf[mm.ee_frame].copy()
 
 
 def test_reaches_a_frame_generated_by_another_posture():

@@ -11,6 +11,7 @@ import numpy as np
 from scipy.integrate import solve_ivp
 
 from mm_dynamics.dynamics import forward_dynamics
+from mm_dynamics.state import evaluated
 from reference import kane_example1 as kane
 
 R = 0.15
@@ -24,7 +25,8 @@ def test_eta_dot_matches_kane_at_random_states(tricycle):
         w1, phidot = rng.normal(0, 3, 2)
         tau_d, tau_s = rng.normal(0, 1, 2)
         qdot_ref, uind_dot_ref, _ = kane.rhs(q, np.array([w1, phidot]), tau_d, tau_s)
-        qd, eta_dot = forward_dynamics(tricycle, q, np.array([R * w1, phidot]), np.array([tau_d, tau_s]))
+        qd, eta_dot = forward_dynamics(tricycle, evaluated(tricycle, q, np.array([R * w1, phidot])),
+                                       np.array([tau_d, tau_s]))
         np.testing.assert_allclose(qd, qdot_ref, rtol=0, atol=1e-9 * max(1, np.abs(qdot_ref).max()))
         got = np.array([eta_dot[0] / R, eta_dot[1]])
         np.testing.assert_allclose(got, uind_dot_ref, rtol=0, atol=1e-9 * max(1, np.abs(uind_dot_ref).max()))
@@ -41,7 +43,7 @@ def test_trajectories_match_kane_over_20s(tricycle):
         def ours(t, y):
             q, eta = y[:7], y[7:]
             u = np.array([0.1, law(t, q[3], eta[1])])
-            qd, ed = forward_dynamics(tricycle, q, eta, u)
+            qd, ed = forward_dynamics(tricycle, evaluated(tricycle, q, eta), u)
             return np.concatenate([qd, ed])
 
         def ref(t, y):

@@ -6,9 +6,14 @@ import numpy as np
 import pinocchio as pin
 import pytest
 
-from conftest import ALL_ROBOTS, build
-from mm_dynamics.dynamics import ee_jacobian, operational_space
-from mm_dynamics.nonholonomic import rolling_constraint_matrix, velocity_maps
+from conftest import ALL_ROBOTS, build, steering_law
+from mm_dynamics.dynamics import operational_space
+from mm_dynamics.nonholonomic import rolling_constraint_matrix
+from mm_dynamics.state import ee_jacobian, evaluated
+
+
+def _q_pin(mm, q):
+    return evaluated(mm, q, np.zeros(mm.n_eta)).q_pin
 
 
 def _random_state(mm, rng):
@@ -23,10 +28,11 @@ def test_sdot_matches_central_difference(name):
     rng = np.random.default_rng(11)
     for _ in range(5):
         q, eta = _random_state(mm, rng)
-        S, sd, qd = velocity_maps(mm, q, eta)
+        d = evaluated(mm, q, eta)
+        sd, qd = d.sdot_eta, d.qdot_seed
         eps = 1e-6
-        Sp, _, _ = velocity_maps(mm, q + eps * qd, eta)
-        Sm, _, _ = velocity_maps(mm, q - eps * qd, eta)
+        Sp = evaluated(mm, q + eps * qd, eta).S
+        Sm = evaluated(mm, q - eps * qd, eta).S
         fd = (Sp - Sm) @ eta / (2 * eps)
         assert np.abs(fd - sd).max() <= 1e-6 * max(1.0, np.abs(sd).max())
 
@@ -38,11 +44,12 @@ def test_seed_rates_agree_with_pinocchio_integrate(name):
     rng = np.random.default_rng(12)
     for _ in range(5):
         q, eta = _random_state(mm, rng)
-        S, _, qd = velocity_maps(mm, q, eta)
+        d = evaluated(mm, q, eta)
+        S, qd = d.S, d.qdot_seed
         errs = []
         for eps in (1e-3, 5e-4):
-            a = mm.pin_configuration(q + eps * qd)
-            b = pin.integrate(mm.model, mm.pin_configuration(q), eps * (S @ eta))
+            a = _q_pin(mm, q + eps * qd)
+            b = pin.integrate(mm.model, _q_pin(mm, q), eps * (S @ eta))
             errs.append(np.abs(pin.difference(mm.model, b, a)).max())
         assert errs[0] < 1e-4
         assert errs[1] < 0.3 * errs[0] + 1e-12  # second order: halving ε quarters the error
@@ -54,11 +61,12 @@ def test_null_space_of_pinocchio_constraints(name):
     rng = np.random.default_rng(13)
     for _ in range(5):
         q, eta = _random_state(mm, rng)
-        S, _, _ = velocity_maps(mm, q, eta)
-        A = rolling_constraint_matrix(mm, mm.pin_configuration(q))
+        d = evaluated(mm, q, eta)
+        S = d.S
+        A = rolling_constraint_matrix(mm, d)
         assert np.abs(A @ S).max() < 1e-12
         # steering linkages (holonomic, φ^{w_j} = φ^{w_j}(φ)): β̇_i / β'_i = β̇_j / β'_j within a group
-        steer = mm.steering_angles(q)
+        steer = [steering_law(wi, q[3 + wi.group]) if wi.group >= 0 else (0.0, 0.0, 0.0) for wi in mm.wheels]
         link = []
         for g in range(mm.n_groups):
             members = [(k, wi) for k, wi in enumerate(mm.wheels) if wi.group == g]
@@ -78,13 +86,14 @@ def test_jdot_matches_central_difference(tricycle_arm):
     rng = np.random.default_rng(14)
     for _ in range(5):
         q, eta = _random_state(mm, rng)
-        osd = operational_space(mm, q, eta)
-        _, _, qd = velocity_maps(mm, q, eta)
+        d = evaluated(mm, q, eta)
+        osd = operational_space(mm, d)
+        qd = d.qdot_seed
         eps = 1e-6
 
         def J_at(qq):
-            S, _, _ = velocity_maps(mm, qq, eta)
-            return ee_jacobian(mm, mm.pin_configuration(qq)) @ S
+            dq = evaluated(mm, qq, eta)
+            return ee_jacobian(mm, dq) @ dq.S
 
         fd = (J_at(q + eps * qd) - J_at(q - eps * qd)) @ eta / (2 * eps)
         # J̇η as defined here is d/dt(J η) at fixed η = classical ee acceleration at η̇ = 0
@@ -99,13 +108,13 @@ def test_seed_eq1_with_corrected_sign(name):
     rng = np.random.default_rng(15)
     for _ in range(10):
         q, eta = _random_state(mm, rng)
-        _, _, qd = velocity_maps(mm, q, eta)
-        steer = mm.steering_angles(q)
+        d = evaluated(mm, q, eta)
+        qd = d.qdot_seed
         u1, u2, thdot = qd[0], qd[1], qd[2]
         for k, wi in enumerate(mm.wheels):
             if wi.spec.kind == "castor":
                 continue
-            b = steer[k][0] if wi.group >= 0 else wi.spec.heading
+            b = d.q_pin[wi.steer_q] if wi.group >= 0 else wi.spec.heading
             lx, ly = wi.spec.position
             lhs = thdot * (ly * np.sin(b) + lx * np.cos(b))
             rhs = u1 * np.sin(b + q[2]) - u2 * np.cos(b + q[2])

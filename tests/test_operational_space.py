@@ -5,6 +5,7 @@ from __future__ import annotations
 import numpy as np
 
 from mm_dynamics.dynamics import actuator_names, forward_dynamics, operational_space, reduced_dynamics
+from mm_dynamics.state import evaluated
 
 
 def _states(mm, rng, n=10):
@@ -17,8 +18,9 @@ def test_lambda_inverse_is_j_qinv_jt(tricycle_arm):
     mm = tricycle_arm
     rng = np.random.default_rng(21)
     for q, eta in _states(mm, rng):
-        osd = operational_space(mm, q, eta)
-        Q = reduced_dynamics(mm, q, eta).Q
+        d = evaluated(mm, q, eta)
+        osd = operational_space(mm, d)
+        Q = reduced_dynamics(mm, d).Q
         lam_inv = osd.J @ np.linalg.inv(Q) @ osd.J.T
         np.testing.assert_allclose(osd.Lambda @ lam_inv, np.eye(6), atol=1e-8)
         assert np.all(np.linalg.eigvalsh(osd.Lambda) > 0)
@@ -31,16 +33,17 @@ def test_ee_acceleration_from_forward_dynamics(tricycle_arm):
     rng = np.random.default_rng(22)
     n_u = len(actuator_names(mm))
     for q, eta in _states(mm, rng):
-        osd = operational_space(mm, q, eta)
+        d = evaluated(mm, q, eta)
+        osd = operational_space(mm, d)
         F = rng.normal(0, 20, 6)
         u = rng.normal(0, 5, n_u)
-        _, eta_dot = forward_dynamics(mm, q, eta, u, F)
+        _, eta_dot = forward_dynamics(mm, d, u, F)
         pdd = osd.J @ eta_dot + osd.Jdot_eta
         # Λ p̈ + μ + ν = F_actuators + F_load: valid for the part of η̇ J sees
         expected = np.linalg.solve(osd.Lambda, osd.actuator_force(mm, u) + F - osd.mu - osd.nu)
         # with redundancy the null-space motion does not reach p̈ only when actuation is dynamically
         # consistent; for a pure ee load (u = 0) the identity is exact:
-        _, eta_dot0 = forward_dynamics(mm, q, eta, np.zeros(n_u), F)
+        _, eta_dot0 = forward_dynamics(mm, d, np.zeros(n_u), F)
         pdd0 = osd.J @ eta_dot0 + osd.Jdot_eta
         np.testing.assert_allclose(pdd0, np.linalg.solve(osd.Lambda, F - osd.mu - osd.nu),
                                    rtol=1e-9, atol=1e-9 * np.abs(pdd0).max())

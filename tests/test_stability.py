@@ -11,16 +11,27 @@ from conftest import build
 from mm_controller.stability import (ERROR, OK, WARN, force_angle_measure, polygon_margin, stability_margins,
                                      support_polygon)
 from mm_dynamics.dynamics import actuator_names
+from mm_dynamics.state import evaluated
+
+
+def _q_pin(mm, q):
+    return evaluated(mm, q, np.zeros(mm.n_eta)).q_pin
+
+
+def _at_rest(mm, q):
+    """The robot's data at q, at rest."""
+    return evaluated(mm, q, np.zeros(mm.n_eta))
 
 
 @pytest.fixture(scope="module")
 def carrier():
     mm = build("field_carrier")
     q = mm.neutral_seed()
-    qp = mm.pin_configuration(q)
-    pin.forwardKinematics(mm.model, mm.data, qp)
-    pin.updateFramePlacements(mm.model, mm.data)
-    p_ee = mm.data.oMf[mm.ee_frame].translation.copy()
+    qp = _q_pin(mm, q)
+    data = mm.model.createData()
+    pin.forwardKinematics(mm.model, data, qp)
+    pin.updateFramePlacements(mm.model, data)
+    p_ee = data.oMf[mm.ee_frame].translation.copy()
     return mm, q, p_ee
 
 
@@ -33,8 +44,9 @@ def _point_load(p_ee, p, P):
 def _statics(mm, q, p, P):
     """Normal forces of the 3-wheel platform from ΣF_z and the two horizontal moment balances, with the
     robot's weight at its mass center (summed link by link) and the point load P at p."""
-    model, data = mm.model, mm.data
-    qp = mm.pin_configuration(q)
+    model = mm.model
+    data = model.createData()
+    qp = _q_pin(mm, q)
     pin.forwardKinematics(model, data, qp)
     pin.updateFramePlacements(model, data)
     m_tot, mc = 0.0, np.zeros(3)
@@ -52,7 +64,7 @@ def _statics(mm, q, p, P):
 
 def _margins(mm, q, W):
     z = np.zeros(mm.n_eta)
-    return stability_margins(mm, q, z, z, np.zeros(len(actuator_names(mm))), W, braked=True)
+    return stability_margins(mm, _at_rest(mm, q), z, np.zeros(len(actuator_names(mm))), W, braked=True)
 
 
 @pytest.mark.parametrize("p,P", [((0.3, 0.0, 1.0), 100.0), ((0.2, -0.4, 0.9), 300.0), ((-0.5, 0.6, 1.2), 50.0)])
@@ -122,7 +134,7 @@ def test_warn_and_error_levels(carrier):
 
     def level(s):
         W = _point_load(p_ee, np.array([0.1, -s, 1.0]), 300.0)
-        return stability_margins(mm, q, z, z, u, W, static=static, braked=True)
+        return stability_margins(mm, _at_rest(mm, q), z, u, W, static=static, braked=True)
 
     assert level(0.0).level == OK
     # find where the normal margin drops below 25 % of its static value: WARN there, ERROR past tipping
@@ -152,12 +164,12 @@ def test_normal_force_sensitivity_matches_finite_differences(carrier):
     z = np.zeros(mm.n_eta)
     u = np.zeros(len(actuator_names(mm)))
     W0 = np.array([3.0, -20.0, -150.0, 4.0, -2.0, 1.0])
-    gr = wheel_ground_reactions(mm, q, z, z, u, W0, braked=True)
-    D = normal_force_sensitivity(gr.contact_points, gr.com, gr.ee_point)
+    gr = wheel_ground_reactions(mm, _at_rest(mm, q), z, u, W0, braked=True)
+    D = normal_force_sensitivity(gr)
     h = 1.0
     for i in range(6):
         dW = np.zeros(6)
         dW[i] = h
-        fd = (wheel_ground_reactions(mm, q, z, z, u, W0 + dW, braked=True).normal
-              - wheel_ground_reactions(mm, q, z, z, u, W0 - dW, braked=True).normal) / (2 * h)
+        fd = (wheel_ground_reactions(mm, _at_rest(mm, q), z, u, W0 + dW, braked=True).normal
+              - wheel_ground_reactions(mm, _at_rest(mm, q), z, u, W0 - dW, braked=True).normal) / (2 * h)
         assert np.allclose(D[:, i], fd, atol=1e-9), (i, D[:, i], fd)

@@ -126,3 +126,34 @@ def test_distribution_qp_keeps_the_linearized_stress():
         G = sol.G
     assert true_vm(G) == pytest.approx(limit, rel=1e-3)
     assert abs(G[5]) < 60.0                                      # the moment pair was cut back
+
+
+@pytest.mark.parametrize("kind", ["rectangle", "tube", "tet"])
+def test_closed_form_von_mises_gradient_matches_central_differences(kind):
+    """∂vm/∂(stress measures) of ``von_mises_gradient`` (the QP's stress rows) against central differences of
+    ``von_mises_of`` at random measures, both end sections of a beam competing, and at exact zeros (a kink:
+    the closed form gives the central difference there, 0)."""
+    from mm_object_fem.elements.beam import CorotationalBeams, RectangularSection, TubeSection
+    from mm_object_fem.elements.tet import CorotationalTets
+
+    rng = np.random.default_rng(11)
+    if kind == "tet":
+        nodes = np.array([[0.0, 0, 0], [1, 0, 0], [0, 1, 0], [0, 0, 1]])
+        group = CorotationalTets(nodes, np.array([[0, 1, 2, 3]]), 1e7, 0.3, 500.0)
+        s = rng.normal(0.0, 1e5, (200, 6))
+        s[0] = 0.0
+    else:
+        section = RectangularSection(0.06, 0.04) if kind == "rectangle" else TubeSection(0.03, 0.02)
+        group = CorotationalBeams(np.array([[0.0, 0, 0], [1, 0, 0]]), np.array([[0, 1]]), section, 2e9, 0.35, 1200.0)
+        s = rng.normal(0.0, [200.0, 5.0, 20.0, 20.0, 200.0, 5.0, 20.0, 20.0], (200, 8))
+        s[0, :4] = 0.0          # end a: N = T = M = 0
+        s[1, [0, 1, 2]] = 0.0   # end a: a kink in N, T and M_y
+    vm, grad = group.von_mises_gradient(s)
+    assert np.array_equal(vm, group.von_mises_of(s))
+    h = 1e-6 * np.abs(s).max(axis=0)
+    fd = np.empty_like(s)
+    for i in range(s.shape[1]):
+        e = np.zeros(s.shape[1])
+        e[i] = h[i]
+        fd[:, i] = (group.von_mises_of(s + e) - group.von_mises_of(s - e)) / (2.0 * h[i])
+    assert np.allclose(grad, fd, rtol=1e-6, atol=1e-9 * np.abs(fd).max())

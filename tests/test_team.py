@@ -108,7 +108,7 @@ def test_initial_state_is_a_static_equilibrium():
     assert np.allclose(force, [0.0, 0.0, weight], atol=1e-7 * weight)
     assert np.abs(moment).max() < 1e-6 * weight
     for r in team.robots:
-        _, ed = forward_dynamics(r.mm, r.q, r.eta, r.u, r.load, r.free)
+        _, ed = forward_dynamics(r.mm, r.data, r.u, r.load, r.free)
         assert np.abs(ed).max() < 1e-8, ed
 
 
@@ -132,7 +132,7 @@ def test_monolithic_keeps_the_grasp_ties(lift_runs):
     team = lift_runs["monolithic"][3]
     side = team.object
     for r, g, R0 in zip(team.robots, side.grasps, side.R_ref):
-        ee = ee_motion(r.mm, r.q, r.eta, r.eta_dot)
+        ee = ee_motion(r.mm, r.data, r.eta_dot)
         assert np.linalg.norm(ee.p - side.state.frames[g].p) < 1e-12
         assert np.abs(ee.R @ R0.T - side.state.frames[g].Rg).max() < 1e-12
 
@@ -294,34 +294,74 @@ def test_bad_team_scenario(tmp_path, label, mutate, message):
     assert len(lines) == 1 and message in lines[0], res.stderr
 
 
-def test_braked_platform_fast_path_equals_the_general_path(monkeypatch):
-    """With the platform braked (η_platform = 0, only the arm free) the dynamics skip S(q); they must give
-    what the general path through S gives."""
+def test_braked_platform_is_the_arm_only_equation():
+    """With the platform braked (η_platform = 0, only the arm free) the reduced dynamics on the free slice are
+    exactly the arm's own equation M_aa q̈_a = τ_a − h_a + J_aᵀ W, and the operational space is the arm's:
+    Λ = (J_a M_aa⁻¹ J_aᵀ)⁻¹ — checked against Pinocchio directly (CRBA, RNEA, frame Jacobian and
+    accelerations on a fresh Data), at random arm states."""
+    import pinocchio as pin
+
     import mm_dynamics.dynamics as D
+    from mm_dynamics.state import evaluated
     from mm_sim.scenario import load_scenario
     from mm_sim.team.assembly import build_team
 
     r = build_team(load_scenario(SCENARIO)).robots[0]
     mm = r.mm
+    free = slice(mm.eta_arm0, None)
+    assert r.free.indices(mm.n_eta) == free.indices(mm.n_eta)  # the team's braked robots use this slice
+    model, a0, e0, s0 = mm.model, mm.arm_v0, mm.eta_arm0, mm.seed_arm0
+    LWA = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
     rng = np.random.default_rng(1)
-    q = r.q.copy()
-    q[mm.seed_arm0:] += 0.2 * rng.normal(size=mm.n_arm)
-    eta = np.zeros(mm.n_eta)
-    eta[mm.eta_arm0:] = rng.normal(size=mm.n_arm)
-    u = rng.normal(size=len(D.actuator_names(mm)))
-    W = rng.normal(size=6)
+    for k in range(6):
+        q = r.q.copy()
+        if k:  # the scenario's platform pose first, then random platform poses too
+            q[:s0] += rng.normal(size=s0)
+        q[s0:] += 0.2 * rng.normal(size=mm.n_arm)
+        eta = np.zeros(mm.n_eta)
+        eta[e0:] = rng.normal(size=mm.n_arm)
+        u = rng.normal(size=len(D.actuator_names(mm)))
+        W = rng.normal(size=6)
+        d = evaluated(mm, q, eta)
+        qd, ed = D.forward_dynamics(mm, d, u, W, free)
+        osp = D.operational_space(mm, d, free)
+        ee = D.ee_motion(mm, d, ed)
 
-    def evaluate():
-        qd, ed = D.forward_dynamics(mm, q, eta, u, W, r.free)
-        osp = D.operational_space(mm, q, eta, r.free)
-        ee = D.ee_motion(mm, q, eta, ed)
-        return [qd, ed, osp.Lambda, osp.mu, osp.nu, osp.actuator_force(mm, u), ee.p, ee.R, ee.v, ee.w, ee.a, ee.al]
+        # the arm alone, straight from Pinocchio
+        pd = model.createData()
+        qp = d.q_pin
+        v = np.zeros(mm.nv)
+        v[a0:] = eta[e0:]
+        M = pin.crba(model, pd, qp)
+        M = np.triu(M) + np.triu(M, 1).T
+        h = pin.rnea(model, pd, qp, v, np.zeros(mm.nv))
+        G = pin.computeGeneralizedGravity(model, pd, qp)
+        J = pin.computeFrameJacobian(model, pd, qp, mm.ee_frame, LWA)
+        Maa, Ja = M[a0:, a0:], J[:, a0:]
+        tau = mm.actuators.joint @ u
+        qdd_a = np.linalg.solve(Maa, (tau - h + J.T @ W)[a0:])
+        Lam = np.linalg.inv(Ja @ np.linalg.solve(Maa, Ja.T))
+        Jbar = np.linalg.solve(Maa, Ja.T @ Lam)
+        pin.forwardKinematics(model, pd, qp, v, np.zeros(mm.nv))
+        jdot_v = np.concatenate([pin.getFrameClassicalAcceleration(model, pd, mm.ee_frame, LWA).linear,
+                                 pin.getFrameClassicalAcceleration(model, pd, mm.ee_frame, LWA).angular])
+        a = np.zeros(mm.nv)
+        a[a0:] = qdd_a
+        pin.forwardKinematics(model, pd, qp, v, a)
+        pin.updateFramePlacements(model, pd)
+        vel = pin.getFrameVelocity(model, pd, mm.ee_frame, LWA)
+        acc = pin.getFrameClassicalAcceleration(model, pd, mm.ee_frame, LWA)
+        oMf = pd.oMf[mm.ee_frame]
 
-    fast = evaluate()
-    monkeypatch.setattr(D, "braked_platform", lambda *a: False)
-    general = evaluate()
-    for a, b in zip(fast, general):
-        assert np.allclose(a, b, rtol=1e-12, atol=1e-12)
+        assert np.array_equal(d.v, v)                # zero platform speeds: v has only the arm entries
+        assert np.all(ed[:e0] == 0.0)                # the locked platform speeds: η̇ exactly 0
+        assert np.all(qd[:s0] == 0.0) and np.array_equal(qd[s0:], eta[e0:])
+        expected = [(ed[e0:], qdd_a), (osp.Lambda, Lam), (osp.nu, Jbar.T @ G[a0:]),
+                    (osp.mu, Jbar.T @ (h - G)[a0:] - Lam @ jdot_v), (osp.actuator_force(mm, u), Jbar.T @ tau[a0:]),
+                    (ee.p, oMf.translation), (ee.R, oMf.rotation), (ee.v, vel.linear), (ee.w, vel.angular),
+                    (ee.a, acc.linear), (ee.al, acc.angular)]
+        for i, (got, ref) in enumerate(expected):
+            assert np.allclose(got, ref, rtol=1e-12, atol=1e-12), (k, i, got, ref)
 
 
 def test_margin_normals_close_the_platform_newton_euler_during_a_lift(tmp_path):
@@ -332,6 +372,7 @@ def test_margin_normals_close_the_platform_newton_euler_during_a_lift(tmp_path):
 
     from mm_controller.stability import stability_margins
     from mm_dynamics.dynamics import mount_wrench
+    from mm_dynamics.state import evaluated
     from mm_sim.scenario import load_scenario
     from mm_sim.team.assembly import build_team
 
@@ -344,16 +385,18 @@ def test_margin_normals_close_the_platform_newton_euler_during_a_lift(tmp_path):
         for r in team.robots:
             mm = r.mm
             assert np.abs(r.eta_dot[mm.eta_arm0:]).max() > 1e-3  # the arm is accelerating
-            rep = stability_margins(mm, r.q, r.eta, r.eta_dot, r.u, r.load, braked=True)
-            Fmm = mount_wrench(mm, r.q, r.eta, r.eta_dot, r.load)
-            qp = mm.pin_configuration(r.q)
-            pin.forwardKinematics(mm.model, mm.data, qp)
-            pin.updateFramePlacements(mm.model, mm.data)
+            rep = stability_margins(mm, r.data, r.eta_dot, r.u, r.load, braked=True)
+            own = evaluated(mm, r.q, r.eta)   # mount_wrench runs its RNEA in its data: not the simulation's
+            Fmm = mount_wrench(mm, own, r.eta_dot, r.load)
+            qp = own.q_pin
+            data = mm.model.createData()
+            pin.forwardKinematics(mm.model, data, qp)
+            pin.updateFramePlacements(mm.model, data)
             g = 9.81
             masses = [(mm.spec.platform.mass, np.array([r.q[0], r.q[1], mm.spec.platform.com_height]))]
-            masses += [(w.spec.mass, mm.data.oMf[w.center_frame].translation) for w in mm.wheels]
-            p_mm = mm.data.oMf[mm.mount_frame].translation
-            pts = np.array([mm.data.oMf[w.center_frame].translation - [0, 0, w.spec.radius] for w in mm.wheels])
+            masses += [(w.spec.mass, data.oMf[w.center_frame].translation) for w in mm.wheels]
+            p_mm = data.oMf[mm.mount_frame].translation
+            pts = np.array([data.oMf[w.center_frame].translation - [0, 0, w.spec.radius] for w in mm.wheels])
             # ΣN = weight − F_z;  moments about the world origin (x, y): Σ y N = Σ y m g − M_x(mount), ...
             Fz = sum(m * g for m, _ in masses) - Fmm[2]
             Mx = sum(m * g * c[1] for m, c in masses) - (np.cross(p_mm, Fmm[:3]) + Fmm[3:])[0]

@@ -7,6 +7,7 @@ import pinocchio as pin
 
 from mm_dynamics.dynamics import (actuator_names, forward_dynamics, mount_wrench,
                                   wheel_ground_reactions)
+from mm_dynamics.state import evaluated
 
 G = 9.81
 
@@ -19,7 +20,8 @@ def _at(point, force, moment_origin_free, p):
 def test_mount_wrench_closes_platform_newton_euler_in_motion(tricycle_arm):
     """Platform (body without arm link 0, wheels, massless forks): Σ inertial = gravity + contacts + mount."""
     mm = tricycle_arm
-    model, data = mm.model, mm.data
+    model = mm.model
+    data = model.createData()
     rng = np.random.default_rng(31)
     n_u = len(actuator_names(mm))
     for _ in range(8):
@@ -27,15 +29,13 @@ def test_mount_wrench_closes_platform_newton_euler_in_motion(tricycle_arm):
         eta = rng.normal(0, 1.0, mm.n_eta)
         u = rng.normal(0, 3.0, n_u)
         W = rng.normal(0, 10.0, 6)
-        _, eta_dot = forward_dynamics(mm, q, eta, u, W)
-        Fmm = mount_wrench(mm, q, eta, eta_dot, W)
-        gr = wheel_ground_reactions(mm, q, eta, eta_dot, u, W)
+        d = evaluated(mm, q, eta)
+        _, eta_dot = forward_dynamics(mm, d, u, W)
+        Fmm = mount_wrench(mm, d, eta_dot, W)
+        gr = wheel_ground_reactions(mm, d, eta_dot, u, W)
         assert np.abs(gr.residual).max() < 1e-8 * max(1.0, np.abs(gr.normal).max())
         # independent Newton–Euler of the platform bodies from Pinocchio kinematics
-        from mm_dynamics.nonholonomic import velocity_maps
-
-        S, sd, _ = velocity_maps(mm, q, eta)
-        qp = mm.pin_configuration(q)
+        S, sd, qp = d.S, d.sdot_eta, d.q_pin
         pin.forwardKinematics(model, data, qp, S @ eta, S @ eta_dot + sd)
         pin.updateFramePlacements(model, data)
         p = data.oMf[mm.mount_frame].translation
@@ -62,21 +62,23 @@ def test_static_three_wheel_normals_match_statics(tricycle_arm):
     """Arm stretched out out holding a 5 kg load, robot at rest: N_j are the barycentric
     weights of the resultant's line of action in the contact triangle, Σ N = total weight."""
     mm = tricycle_arm
-    model, data = mm.model, mm.data
+    model = mm.model
+    data = model.createData()
     q = mm.neutral_seed()
     q[mm.seed_arm0:] = [1.5708, 1.0, 0.5, 0.0, 1.5708, 0.0]  # reach out, off the centerline
     eta, eta_dot = np.zeros(mm.n_eta), np.zeros(mm.n_eta)
     load = np.array([0, 0, -5.0 * G, 0, 0, 0])
-    qp = mm.pin_configuration(q)
+    d = evaluated(mm, q, eta)
+    qp = d.q_pin
     tau_hold = pin.computeGeneralizedGravity(model, data, qp)
     J = pin.computeFrameJacobian(model, data, qp, mm.ee_frame, pin.ReferenceFrame.LOCAL_WORLD_ALIGNED)
     tau_hold = tau_hold - J.T @ load
     n_u = len(actuator_names(mm))
     u = np.zeros(n_u)
     u[n_u - mm.n_arm:] = tau_hold[mm.arm_v0:]
-    qd, ed = forward_dynamics(mm, q, eta, u, load)
+    qd, ed = forward_dynamics(mm, d, u, load)
     assert np.abs(ed).max() < 1e-9  # really static
-    gr = wheel_ground_reactions(mm, q, eta, eta_dot, u, load)
+    gr = wheel_ground_reactions(mm, d, eta_dot, u, load)
     m = pin.computeTotalMass(model)
     c = pin.centerOfMass(model, data, qp)
     pin.updateFramePlacements(model, data)

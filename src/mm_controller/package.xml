@@ -7,6 +7,7 @@
   <maintainer email="dev@mm-team.invalid">mm team</maintainer>
   <license>Apache-2.0</license>
   <exec_depend>mm_dynamics</exec_depend>
+  <exec_depend>python3-numba</exec_depend>
   <exec_depend>python3-numpy</exec_depend>
   <exec_depend>pinocchio</exec_depend>
   <exec_depend>python3-daqp-pip</exec_depend>

@@ -6,9 +6,9 @@
   <description>Mobile manipulator dynamics with nonholonomic wheels on Pinocchio (seed 001 sec. 2). No ROS imports.</description>
   <maintainer email="dev@mm-team.invalid">mm team</maintainer>
   <license>Apache-2.0</license>
+  <exec_depend>python3-numba</exec_depend>
   <exec_depend>python3-numpy</exec_depend>
   <exec_depend>pinocchio</exec_depend>
-  <exec_depend>python3-scipy</exec_depend>
   <exec_depend>python3-yaml</exec_depend>
   <test_depend>python3-pytest</test_depend>
   <export>

@@ -24,13 +24,15 @@ from dataclasses import dataclass
 import numpy as np
 import pinocchio as pin
 
+from mm_dynamics.geometry import block_rotation
+from mm_dynamics.kernels import chordal_mean_rotation_kernel
+
 
 def object_rotation(R_grasps: np.ndarray, R_grasps_ref: np.ndarray) -> np.ndarray:
-    """Chordal mean R_o of R_k R_k0ᵀ (k = 1..m): the object's rigid rotation, world ← reference."""
-    S = sum(Rk @ R0.T for Rk, R0 in zip(R_grasps, R_grasps_ref))
-    U, _, Vt = np.linalg.svd(S)
-    D = np.diag([1.0, 1.0, np.sign(np.linalg.det(U @ Vt))])
-    return U @ D @ Vt
+    """Chordal mean R_o of R_k R_k0ᵀ (k = 1..m): the object's rigid rotation, world ← reference
+    (``mm_dynamics.kernels.chordal_mean_rotation_kernel``)."""
+    return chordal_mean_rotation_kernel(np.ascontiguousarray(R_grasps, dtype=float),
+                                        np.ascontiguousarray(R_grasps_ref, dtype=float))
 
 
 @dataclass
@@ -51,7 +53,7 @@ def augmented_object_model(M0: np.ndarray, C0: np.ndarray, K0: np.ndarray,
                            p_ref: np.ndarray, R_ref: np.ndarray,
                            p: np.ndarray, R: np.ndarray, Pdot: np.ndarray,
                            robots: list[tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]],
-                           F_i: np.ndarray | None = None) -> AugmentedObject:
+                           F_i: np.ndarray | None = None, R_o: np.ndarray | None = None) -> AugmentedObject:
     """Assemble eq. (23).
 
     Parameters
@@ -63,10 +65,11 @@ def augmented_object_model(M0: np.ndarray, C0: np.ndarray, K0: np.ndarray,
     Pdot : (6m,) current grasp twists [v; ω] [m/s, rad/s].
     robots : per grasp k, (Λ_k (6,6), μ_k (6,), ν_k (6,), F_k (6,)) from eq. (21).
     F_i : optional (6m,) external wrenches on the object at the grasp coordinates (F_i of eq. 23).
+    R_o : optional ``object_rotation(R, R_ref)`` when the caller has it.
     """
     m = len(robots)
-    Ro = object_rotation(R, R_ref)
-    Rbar = np.kron(np.eye(2 * m), Ro)
+    Ro = object_rotation(R, R_ref) if R_o is None else R_o
+    Rbar = block_rotation(Ro, 2 * m)
     t_o = p.mean(axis=0) - Ro @ p_ref.mean(axis=0)
     dP = np.zeros(6 * m)
     for k in range(m):

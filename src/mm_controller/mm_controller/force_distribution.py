@@ -25,23 +25,26 @@ G_nom.  Each group of constraints can be switched off (``enabled``), to show tha
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field
 
 import numpy as np
 import daqp
 
-from mm_dynamics.geometry import skew
+from .kernels import robot_rows_kernel
 
 
 def object_wrench_map(grasp_points: np.ndarray, center: np.ndarray) -> np.ndarray:
     """A (6, 6m): grasp wrenches → the net wrench on the object at ``center``."""
     m = len(grasp_points)
-    A = np.zeros((6, 6 * m))
-    for k, p in enumerate(grasp_points):
-        A[:3, 6 * k:6 * k + 3] = np.eye(3)
-        A[3:, 6 * k:6 * k + 3] = skew(p - center)
-        A[3:, 6 * k + 3:6 * k + 6] = np.eye(3)
-    return A
+    A = np.zeros((6, m, 6))
+    A[[0, 1, 2], :, [0, 1, 2]] = 1.0
+    A[[3, 4, 5], :, [3, 4, 5]] = 1.0
+    r = np.asarray(grasp_points, float) - center             # the moment rows: [r]× per grasp
+    A[3, :, 1], A[3, :, 2] = -r[:, 2], r[:, 1]
+    A[4, :, 0], A[4, :, 2] = r[:, 2], -r[:, 0]
+    A[5, :, 0], A[5, :, 1] = -r[:, 1], r[:, 0]
+    return A.reshape(6, 6 * m)
 
 
 @dataclass
@@ -150,12 +153,13 @@ class StressLimits:
     limit: float                # [Pa], what the QP keeps (the material limit less any cushion)
 
 
-GROUPS = ("normal", "friction", "grasp_force", "torque", "stress")
-_S4 = np.array([[1.0, 1.0], [1.0, -1.0], [-1.0, 1.0], [-1.0, -1.0]])   # the friction pyramid's sign pairs
-_GRASP_ROWS = np.hstack([np.array([[sx, sy, sz] for sx in (1.0, -1.0) for sy in (1.0, -1.0) for sz in (1.0, -1.0)]),
-                         np.zeros((8, 3))])   # |G_x| + |G_y| + |G_z| ≤ f_max as 8 rows
+GROUPS = ("normal", "friction", "grasp_force", "torque", "stress")   # the rows' tags: index in GROUPS
 DISTRIBUTION_LABELS = ("max_violation", "least_violation", "tracking_residual", "active:" + ",".join(GROUPS),
                        "violation:" + ",".join(GROUPS))
+
+
+def _f(x) -> np.ndarray:
+    return np.ascontiguousarray(x, dtype=float)
 
 
 def distribute(A: np.ndarray, W_req: np.ndarray, G_nom: np.ndarray, robots: list[RobotLimits],
@@ -175,57 +179,38 @@ def distribute(A: np.ndarray, W_req: np.ndarray, G_nom: np.ndarray, robots: list
         g = g - w_smooth * G_prev
     # the rows of every group, written in place into one C (the robots' rows touch only their own 6 columns)
     has_grasp = en["grasp_force"] and grasp_force_limit is not None
-    sizes = []
-    for r in robots:
-        w, nt = len(r.normal), int(np.isfinite(r.u_max).sum())
-        sizes.append((w * en["normal"], 4 * w * en["friction"], 8 * has_grasp, 2 * nt * en["torque"]))
     n_stress = len(stress.vm) if en["stress"] and stress is not None else 0
-    m = sum(map(sum, sizes)) + n_stress
+    m = n_stress + sum(len(r.normal) * (en["normal"] + 4 * en["friction"]) + 8 * has_grasp
+                       + 2 * int(np.isfinite(r.u_max).sum()) * en["torque"] for r in robots)
     C, u = np.zeros((m, n)), np.empty(m)
     tag = np.empty(m, dtype=np.int64)          # index into GROUPS of every row
     row = 0
-
-    def put(k, rows6, bounds, group):
-        nonlocal row
-        end = row + len(rows6)
-        C[row:end, 6 * k:6 * k + 6] = rows6
-        u[row:end] = bounds
-        tag[row:end] = GROUPS.index(group)
-        row = end
-
+    limit = float(grasp_force_limit) if has_grasp else math.nan
     for k, r in enumerate(robots):
-        G0 = -r.W0
-        if en["normal"]:  # N + D (W − W⁰) ≥ N_min with W = −G:  D G ≤ N − N_min + D G⁰
-            put(k, r.D, r.normal - r.n_min + r.D @ G0, "normal")
-        if en["friction"]:
-            # per wheel j and sign pair s: s·F_t,j(G) ≤ η N_j(G), F_t = F_t⁰ + T (G − G⁰), N = N⁰ − D (G − G⁰)
-            w = len(r.normal)
-            rows = (np.einsum("ab,jbc->jac", _S4, r.T.reshape(w, 2, 6)) + r.friction * r.D[:, None, :]).reshape(4 * w, 6)
-            bounds = (r.friction * r.normal[:, None] - r.tangential.reshape(w, 2) @ _S4.T).ravel() + rows @ G0
-            put(k, rows, bounds, "friction")
-        if has_grasp:
-            put(k, _GRASP_ROWS, np.full(8, grasp_force_limit), "grasp_force")
-        if en["torque"]:
-            ok = np.isfinite(r.u_max)
-            U, c = r.U[ok], r.u0[ok] - r.U[ok] @ G0
-            put(k, np.vstack([U, -U]), np.concatenate([r.u_max[ok] - c, r.u_max[ok] + c]), "torque")
+        row = robot_rows_kernel(k, _f(r.D), _f(r.normal), _f(r.n_min), _f(r.T), _f(r.tangential), float(r.friction),
+                                _f(r.u0), _f(r.U), _f(r.u_max), _f(r.W0), en["normal"], en["friction"], limit,
+                                en["torque"], C, u, tag, row)
     if n_stress:
         A_u = stress.A / stress.limit           # in utilization units: rows scaled like the others' (~1)
         C[row:] = A_u
         u[row:] = 1.0 - stress.vm / stress.limit + A_u @ stress.G_now
         tag[row:] = GROUPS.index("stress")
     G, status = _solve(H, g, C, u)
-    least = bool(m) and constraint_violation(C, u, G).max() > VIOLATION_TOL
+    viol = constraint_violation(C, u, G)
+    least = bool(m) and viol.max() > VIOLATION_TOL
     if least:   # no solution within the constraints: command the one that breaks them least
         G = least_violation(H, g, C, u, G)
+        viol = constraint_violation(C, u, G)
     active = {grp: False for grp in GROUPS}
     violation = {grp: 0.0 for grp in GROUPS}
-    if m:
+    if m:   # per group (the rows' tags): any row active, the largest violation
         slack_active = (u - C @ G) < 1e-6 * max(1.0, abs(G).max())
-        viol = constraint_violation(C, u, G)
-        for i, grp in enumerate(GROUPS):
-            sel = tag == i
-            if sel.any():
-                active[grp] = bool(slack_active[sel].any())
-                violation[grp] = max(0.0, float(viol[sel].max()))
+        n_g = len(GROUPS)
+        present = np.bincount(tag, minlength=n_g) > 0
+        any_active = np.bincount(tag, weights=slack_active, minlength=n_g) > 0
+        worst = np.full(n_g, -np.inf)
+        np.maximum.at(worst, tag, viol)
+        for i in np.flatnonzero(present):
+            active[GROUPS[i]] = bool(any_active[i])
+            violation[GROUPS[i]] = max(0.0, float(worst[i]))
     return Distribution(G, status, float(np.linalg.norm(A @ G - W_req)), active, violation, least)

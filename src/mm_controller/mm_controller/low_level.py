@@ -12,13 +12,14 @@ from typing import Callable
 import numpy as np
 import pinocchio as pin
 
-from mm_dynamics.dynamics import actuator_names
+from mm_dynamics.dynamics import actuator_names, operational_space, reduced_input_matrix
+from mm_dynamics.state import RobotData
 
 ReferenceFn = Callable[[float], tuple[float, float]]
 
 
 class DriveSteerPD:
-    """Actuator vector u(t, q, η) in the order of :func:`mm_dynamics.dynamics.actuator_names`.
+    """Actuator vector u(t, data) (data: a ``mm_dynamics.state.RobotData`` evaluated at (q, η)) in the order of :func:`mm_dynamics.dynamics.actuator_names`.
 
     Parameters
     ----------
@@ -41,8 +42,10 @@ class DriveSteerPD:
                        kp, kd, ref) for g, (kp, kd, ref) in steer.items()]
         self.arm_hold = arm_hold
         self.arm_u0 = self.n_u - mm.n_arm
+        self._pin = mm.model.createData()   # scratch for the gravity term
 
-    def __call__(self, t: float, q: np.ndarray, eta: np.ndarray) -> np.ndarray:
+    def __call__(self, t: float, data: RobotData) -> np.ndarray:
+        q, eta = data.q, data.eta
         u = self.u_const.copy()
         for iu, iq, ie, kp, kd, ref in self.steer:
             r, _ = ref(t)
@@ -50,7 +53,7 @@ class DriveSteerPD:
         if self.arm_hold is not None:
             mm = self.mm
             kp, kd, q_ref = self.arm_hold
-            G = pin.computeGeneralizedGravity(mm.model, mm.data, mm.pin_configuration(q))
+            G = pin.computeGeneralizedGravity(mm.model, self._pin, data.q_pin)
             qa = q[mm.seed_arm0:]
             u[self.arm_u0:] = G[mm.arm_v0:] + kp * (q_ref - qa) - kd * eta[mm.eta_arm0:]
         return u
@@ -82,12 +85,12 @@ class ArmHold:
         self.load = np.asarray(load, float)
         self.n_u = len(actuator_names(mm))
         self.arm_u0 = self.n_u - mm.n_arm
+        self._pin = mm.model.createData()   # scratch for G and J
 
-    def __call__(self, t: float, q: np.ndarray, eta: np.ndarray) -> np.ndarray:
-        mm = self.mm
-        qp = mm.pin_configuration(q)
-        G = pin.computeGeneralizedGravity(mm.model, mm.data, qp)[mm.arm_v0:]
-        J = pin.computeFrameJacobian(mm.model, mm.data, qp, mm.ee_frame,
+    def __call__(self, t: float, data: RobotData) -> np.ndarray:
+        mm, q, eta = self.mm, data.q, data.eta
+        G = pin.computeGeneralizedGravity(mm.model, self._pin, data.q_pin)[mm.arm_v0:]
+        J = pin.computeFrameJacobian(mm.model, self._pin, data.q_pin, mm.ee_frame,
                                      pin.ReferenceFrame.LOCAL_WORLD_ALIGNED)[:, mm.arm_v0:]
         u = np.zeros(self.n_u)
         u[self.arm_u0:] = (G - J.T @ self.load + self.kp * (self.q_ref(t) - q[mm.seed_arm0:])
@@ -122,11 +125,10 @@ class BrakeToStop:
         x = (t - self.t_f) / self.T
         return (max(0.0, 1.0 - x), -1.0 / self.T if x < 1.0 else 0.0)
 
-    def __call__(self, t: float, q: np.ndarray, eta: np.ndarray, load: np.ndarray) -> np.ndarray:
-        from mm_dynamics.dynamics import operational_space, reduced_input_matrix
-
-        mm = self.mm
-        osp = operational_space(mm, q, eta)
+    def __call__(self, t: float, data: RobotData, load: np.ndarray) -> np.ndarray:
+        """u at time t [s] from data (evaluated at the robot's state, full level) and the grasp load [N, N m]."""
+        mm, q, eta = self.mm, data.q, data.eta
+        osp = operational_space(mm, data)
         rd = osp.reduced
         s, sd = self.scale(t)
         ed = np.empty(mm.n_eta)

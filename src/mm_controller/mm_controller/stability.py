@@ -20,12 +20,17 @@ and the ZMP margin all reach zero at the same instant (tested by a load sweep).
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field
 
 import numpy as np
 
 from mm_dynamics.geometry import cross3
-from mm_dynamics.dynamics import wheel_ground_reactions
+from mm_dynamics.dynamics import GroundReactions, wheel_ground_reactions
+from mm_dynamics.model import MobileManipulator
+from mm_dynamics.state import RobotData
+
+from .kernels import force_angle_kernel, polygon_margin_kernel, support_polygon_kernel
 
 
 OK, WARN, ERROR = 0, 1, 2
@@ -33,22 +38,7 @@ OK, WARN, ERROR = 0, 1, 2
 
 def support_polygon(points: np.ndarray) -> np.ndarray:
     """Indices of the contact points on their convex hull in the ground plane, counterclockwise from above."""
-    xy = np.asarray(points, float)[:, :2]
-    order = sorted(range(len(xy)), key=lambda i: (xy[i, 0], xy[i, 1]))
-
-    def turn(o, a, b):
-        return (xy[a, 0] - xy[o, 0]) * (xy[b, 1] - xy[o, 1]) - (xy[a, 1] - xy[o, 1]) * (xy[b, 0] - xy[o, 0])
-
-    lower, upper = [], []
-    for i in order:
-        while len(lower) >= 2 and turn(lower[-2], lower[-1], i) <= 0.0:
-            lower.pop()
-        lower.append(i)
-    for i in reversed(order):
-        while len(upper) >= 2 and turn(upper[-2], upper[-1], i) <= 0.0:
-            upper.pop()
-        upper.append(i)
-    return np.array(lower[:-1] + upper[:-1])
+    return support_polygon_kernel(np.ascontiguousarray(points, dtype=float))
 
 
 def force_angle_measure(contacts: np.ndarray, p_c: np.ndarray, f_r: np.ndarray, n_r: np.ndarray
@@ -59,22 +49,12 @@ def force_angle_measure(contacts: np.ndarray, p_c: np.ndarray, f_r: np.ndarray, 
     Tip-over axis i runs along â_i = (p_{i+1} − p_i)/‖·‖; l_i = (I − â_iâ_iᵀ)(p_{i+1} − p_c) is the axis
     normal through p_c; the moment about the axis, n_i = â_iâ_iᵀ n_r, is replaced by the couple
     f_i* = (I − â_iâ_iᵀ) f_r + (l̂_i × n_i)/‖l_i‖; θ_i is the angle from l_i to f_i*, positive when f_i*
-    turns from l_i towards the inside of the polygon ((l̂_i × f̂_i*)·â_i > 0).
+    turns from l_i towards the inside of the polygon ((l̂_i × f̂_i*)·â_i > 0).  (``kernels.force_angle_kernel``)
     """
-    n = len(contacts)
-    theta = np.zeros(n)
-    for i in range(n):
-        p0, p1 = contacts[i], contacts[(i + 1) % n]
-        a = (p1 - p0) / np.linalg.norm(p1 - p0)
-        r = p1 - p_c
-        l = r - a * (a @ r)
-        ln = np.linalg.norm(l)
-        lh = l / ln
-        f_star = f_r - a * (a @ f_r) + cross3(lh, a * (a @ n_r)) / ln
-        fh = f_star / np.linalg.norm(f_star)
-        sign = 1.0 if cross3(lh, fh) @ a >= 0.0 else -1.0
-        theta[i] = sign * np.arccos(min(1.0, max(-1.0, float(fh @ lh))))
-    return float(theta.min() * np.linalg.norm(f_r)), theta
+    theta = np.empty(len(contacts))
+    alpha = force_angle_kernel(np.ascontiguousarray(contacts, dtype=float), np.ascontiguousarray(p_c, dtype=float),
+                               np.ascontiguousarray(f_r, dtype=float), np.ascontiguousarray(n_r, dtype=float), theta)
+    return alpha, theta
 
 
 def zero_moment_point(p_c: np.ndarray, f_r: np.ndarray, n_r: np.ndarray) -> np.ndarray:
@@ -86,14 +66,7 @@ def zero_moment_point(p_c: np.ndarray, f_r: np.ndarray, n_r: np.ndarray) -> np.n
 
 def polygon_margin(polygon_xy: np.ndarray, p_xy: np.ndarray) -> float:
     """Signed distance [m] from p to the nearest edge of a counterclockwise convex polygon (> 0 inside)."""
-    d = np.inf
-    n = len(polygon_xy)
-    for i in range(n):
-        a, b = polygon_xy[i], polygon_xy[(i + 1) % n]
-        e = (b - a) / np.linalg.norm(b - a)
-        inward = np.array([-e[1], e[0]])
-        d = min(d, float((p_xy - a) @ inward))
-    return d
+    return polygon_margin_kernel(np.ascontiguousarray(polygon_xy, dtype=float), float(p_xy[0]), float(p_xy[1]))
 
 
 @dataclass
@@ -131,30 +104,28 @@ class Thresholds:
     n_min_fraction: float = 0.10     # N_min = this fraction of each wheel's static load
 
 
-def stability_margins(mm, q_seed: np.ndarray, eta: np.ndarray, eta_dot: np.ndarray, u: np.ndarray,
+def stability_margins(mm: MobileManipulator, data: RobotData, eta_dot: np.ndarray, u: np.ndarray,
                       ee_wrench: np.ndarray | None = None, static: "StabilityReport | None" = None,
                       thresholds: Thresholds = Thresholds(), braked: bool = False) -> StabilityReport:
-    """All margins of one robot at one state; ``static`` (the report at the static start) sets N_min and the
+    """All margins of one robot at data's state (``mm_dynamics.state.evaluate``, full level) with reduced
+    accelerations η̇, efforts u and end-effector load W; ``static`` (the report at the static start) sets N_min and the
     WARN levels (without it N_min = 0 and only ERROR is judged).  ``braked``: the wheels are locked, so the
     longitudinal forces are brake reactions (found with the lateral ones from the platform's balance)."""
-    gr = wheel_ground_reactions(mm, q_seed, eta, eta_dot, u, ee_wrench, braked=braked)
+    gr = wheel_ground_reactions(mm, data, eta_dot, u, ee_wrench, braked=braked)
     tang = np.hypot(gr.longitudinal, gr.lateral)
     normal = gr.normal
     eta_f = mm.spec.platform.friction
-    with np.errstate(divide="ignore", invalid="ignore"):
-        fu = np.where(normal > 0.0, tang / (eta_f * normal), np.inf)
+    fu = max((t / (eta_f * n) if n > 0.0 else math.inf) for t, n in zip(tang.tolist(), normal.tolist()))
     W = np.zeros(6) if ee_wrench is None else np.asarray(ee_wrench, float)
     c = gr.com  # f_r, n_r from the momentum rate the ground reactions were solved with (same quantities)
-    f_r = mm.data.mass[0] * mm.model.gravity.linear + W[:3] - gr.momentum_rate[:3]
+    f_r = mm.mass * mm.model.gravity.linear + W[:3] - gr.momentum_rate[:3]
     n_r = W[3:] + cross3(gr.ee_point - c, W[:3]) - gr.momentum_rate[3:]
-    order = support_polygon(gr.contact_points)
-    pts = gr.contact_points[order]
-    alpha, _ = force_angle_measure(pts, c, f_r, n_r)
+    pts = gr.contact_points[support_polygon_kernel(gr.contact_points)]
+    alpha = force_angle_kernel(pts, c, f_r, n_r, np.empty(len(pts)))
     z = zero_moment_point(c, f_r, n_r)
-    zm = polygon_margin(pts[:, :2], z[:2])
+    zm = polygon_margin_kernel(np.ascontiguousarray(pts[:, :2]), z[0], z[1])
     n_min = np.zeros_like(normal) if static is None else thresholds.n_min_fraction * static.normal
-    rep = StabilityReport(normal, tang, float(fu.max()), float(normal.min()), float((normal - n_min).min()),
-                          alpha, z, zm)
+    rep = StabilityReport(normal, tang, fu, float(normal.min()), float((normal - n_min).min()), alpha, z, zm)
     names = [w.spec.name for w in mm.wheels]
     if normal.min() <= 0.0:
         rep.level = ERROR
@@ -178,15 +149,15 @@ def stability_margins(mm, q_seed: np.ndarray, eta: np.ndarray, eta_dot: np.ndarr
     return rep
 
 
-def normal_force_sensitivity(contact_points: np.ndarray, com: np.ndarray, ee_point: np.ndarray) -> np.ndarray:
-    """D (w, 6) = ∂F_n/∂W: how the wheel normal forces change with the end-effector load W (world axes at the
-    ee point) at fixed motion.  From ΣF_z and the horizontal moments about the ground point O under the mass
-    center (ground tangential forces have no horizontal moment about O); least-norm for w > 3, as the margins."""
-    O = np.array([com[0], com[1], 0.0])
-    rel = contact_points - O
-    A = np.vstack([np.ones(len(rel)), rel[:, 1], -rel[:, 0]])
-    r = ee_point - O
+def normal_force_sensitivity(gr: GroundReactions) -> np.ndarray:
+    """D (w, 6) = ∂F_n/∂W: how the wheel normal forces of the ground reactions ``gr`` change with the
+    end-effector load W (world axes at the ee point) at fixed motion.  From ΣF_z and the horizontal moments
+    about the ground point O under the mass center (ground tangential forces have no horizontal moment about O):
+    the normals' least-norm map from [F_z, M_x, M_y] (``gr.normal_map``, the margins' own) times the load's
+    share of them."""
+    c = gr.com
+    r = gr.ee_point - np.array([c[0], c[1], 0.0])
     E = np.array([[0.0, 0.0, 1.0, 0.0, 0.0, 0.0],
                   [0.0, -r[2], r[1], 1.0, 0.0, 0.0],
                   [r[2], 0.0, -r[0], 0.0, 1.0, 0.0]])
-    return -np.linalg.pinv(A) @ E  # need = ḣ − known(W): the load enters with a minus sign
+    return -gr.normal_map @ E  # need = ḣ − known(W): the load enters with a minus sign

@@ -33,8 +33,10 @@ import numpy as np
 import pinocchio as pin
 
 from mm_dynamics.geometry import cross3
-from mm_dynamics.dynamics import (actuator_maps, ee_jacobian, ee_motion, operational_space, reduced_input_matrix,
-                                  wheel_ground_reactions)
+from mm_dynamics.dynamics import operational_space, reduced_input_matrix, wheel_ground_reactions
+from mm_dynamics.kernels import pinv_kernel
+from mm_dynamics.model import MobileManipulator
+from mm_dynamics.state import RobotData
 
 from .augmented import augmented_object_model, object_rotation
 from .force_distribution import RobotLimits, StressLimits, distribute, object_wrench_map
@@ -65,7 +67,7 @@ class RobotTaskFrame:
     """What the controller keeps of robot k: its model, the grasp's place on the object, the rear-axle
     midpoint's place in the formation frame, the steering geometry and the arm posture."""
 
-    mm: object
+    mm: MobileManipulator
     r_grasp: np.ndarray        # grasp point in the object frame at the start [m]
     R_grasp: np.ndarray        # end-effector orientation relative to the object's at the start
     axle_in_F: np.ndarray      # rear-axle midpoint in F [m] (x, y)
@@ -131,25 +133,24 @@ class CarryController:
         self.gravity = np.array([0.0, 0.0, -9.81])
         self.p_ref, self.R_ref = np.asarray(p_ref, float), np.asarray(R_ref, float)
 
-    def object_pose(self, states: list[tuple]) -> tuple[np.ndarray, np.ndarray]:
+    def object_pose(self, datas: list[RobotData]) -> tuple[np.ndarray, np.ndarray]:
         """The object frame's pose (p [m], R world ← object) implied by the robots' grasps (rigid grasp offsets,
-        the chordal mean of the grasp rotations) at their states (q, η, …)."""
-        ees = [ee_motion(r.mm, st[0], st[1]) for r, st in zip(self.robots, states)]
-        Ro = object_rotation(np.array([e.R for e in ees]), self.R_ref)
+        the chordal mean of the grasp rotations) at their states (evaluated, full level)."""
+        Ro = object_rotation(np.array([d.ee_R for d in datas]), self.R_ref)
         R = Ro @ self.task.R_o0
-        p = np.mean([e.p - R @ r.r_grasp for e, r in zip(ees, self.robots)], axis=0)
+        p = np.mean([d.ee_p - R @ r.r_grasp for d, r in zip(datas, self.robots)], axis=0)
         return p, R
 
     # -------------------------------------------------------------- per robot pieces
-    def desired_grasp(self, r: RobotTaskFrame, t: float):
-        """(p, R, v, w, a, al) of robot r's grasp at time t."""
-        o = self.task.object_motion(t)
+    def desired_grasp(self, r: RobotTaskFrame, o):
+        """(p, R, v, w, a, al) of robot r's grasp when the object frame moves with ``o`` (the task's
+        ``object_motion`` at the instant)."""
         rw = o.R @ r.r_grasp
         wxr = cross3(o.w, rw)
         return (o.p + rw, o.R @ r.R_grasp, o.v + wxr, o.w,
                 o.a + cross3(o.al, rw) + cross3(o.w, wxr), o.al)
 
-    def _base_reference(self, r: RobotTaskFrame, t: float, q: np.ndarray):
+    def _base_reference(self, r: RobotTaskFrame, formation, q: np.ndarray):
         """Base references for following the robot's place in the formation.
 
         Car-like (one mobility speed, a steering group): (ξ_ref, ξ̇_ff, φ_ref) [m/s, m/s², rad] — the rear-axle
@@ -158,69 +159,76 @@ class CarryController:
         None) — wheel speeds v ± ω y_wheel for the commanded axle speed v and yaw rate ω, which can also turn
         the heading at rest."""
         g = self.gains
-        F, sd, k = self.task.formation(t)
-        rax = F.R @ np.array([r.axle_in_F[0], r.axle_in_F[1], 0.0])
-        v_ax = F.v + cross3(F.w, rax)
-        a_ax = F.a + cross3(F.al, rax) + cross3(F.w, cross3(F.w, rax))
+        F = formation
+        # scalar arithmetic on purpose (a handful of 3-vectors: numpy's per-call overhead would dominate)
+        (r00, r01, _), (r10, r11, _), _ = F.R.tolist()
+        fx, fy = r.axle_in_F[0], r.axle_in_F[1]
+        rx, ry = r00 * fx + r01 * fy, r10 * fx + r11 * fy        # rax = R_F [x_F, y_F, 0] (horizontal)
+        vx, vy, _ = F.v.tolist()
+        ax_, ay_, _ = F.a.tolist()
+        wz, alz = float(F.w[2]), float(F.al[2])
+        v_ax = (vx - wz * ry, vy + wz * rx)                      # v + ω × rax (ω vertical)
+        a_ax = (ax_ - alz * ry - wz * wz * rx, ay_ + alz * rx - wz * wz * ry)
         # the robot follows its own rear-axle point's path, heading along that point's velocity (which turns
         # away from F's heading by atan(ω x_off / v) for a robot ahead of or behind F's lateral line; the arm
         # takes up the difference); at rest it keeps F's heading
         speed = math.hypot(v_ax[0], v_ax[1])
         if speed > 1e-3:
-            heading = np.array([v_ax[0] / speed, v_ax[1] / speed, 0.0])
+            hx, hy = v_ax[0] / speed, v_ax[1] / speed
             yaw_rate = (v_ax[0] * a_ax[1] - v_ax[1] * a_ax[0]) / (speed * speed)
         else:
-            heading, yaw_rate = F.R[:, 0], float(F.w[2])
-        xi_ff = float(v_ax @ heading)
-        xi_dot_ff = float(a_ax @ heading)
+            hx, hy, yaw_rate = r00, r10, wz
+        xi_ff = v_ax[0] * hx + v_ax[1] * hy
+        xi_dot_ff = a_ax[0] * hx + a_ax[1] * hy
         kappa_ff = yaw_rate / xi_ff if abs(xi_ff) > 1e-6 else 0.0
         # tracking errors of the rear-axle midpoint in the robot's frame
-        th = q[2]
+        th = float(q[2])
         c, s = math.cos(th), math.sin(th)
-        p_ax = rear_axle_point(r, q)
-        p_d = (F.p + rax)[:2]
-        e = p_d - p_ax
-        e_along, e_lat = c * e[0] + s * e[1], -s * e[0] + c * e[1]
-        yaw_d = math.atan2(heading[1], heading[0])
+        px, py = float(q[0]) + c * r.axle_in_v, float(q[1]) + s * r.axle_in_v    # rear_axle_point
+        ex, ey = float(F.p[0]) + rx - px, float(F.p[1]) + ry - py
+        e_along, e_lat = c * ex + s * ey, -s * ex + c * ey
+        yaw_d = math.atan2(hy, hx)
         e_th = math.atan2(math.sin(yaw_d - th), math.cos(yaw_d - th))
         xi_ref = xi_ff * math.cos(e_th) + g.k_along * e_along
         if not r.wheelbase:  # differential drive
-            w_ff, alpha_ff = yaw_rate, float(F.al[2])
-            w_ref = w_ff + abs(xi_ff) * g.k_lateral * e_lat + g.k_heading * abs(xi_ff) * math.sin(e_th) \
+            w_ref = yaw_rate + abs(xi_ff) * g.k_lateral * e_lat + g.k_heading * abs(xi_ff) * math.sin(e_th) \
                 + g.k_turn * math.sin(e_th)
             ys = np.array(r.wheel_y)
-            return xi_ref - w_ref * ys, xi_dot_ff - alpha_ff * ys, None
+            return xi_ref - w_ref * ys, xi_dot_ff - alz * ys, None
         kappa = kappa_ff + g.k_lateral * e_lat + g.k_heading * math.sin(e_th)
         moving = abs(xi_ff) > 1e-3
         phi = math.atan(r.wheelbase * kappa) if moving else math.atan(r.wheelbase * kappa_ff)
-        return xi_ref, xi_dot_ff, float(np.clip(phi, -g.steer_limit, g.steer_limit))
+        return xi_ref, xi_dot_ff, min(max(phi, -g.steer_limit), g.steer_limit)
 
-    def __call__(self, t: float, states: list[tuple]) -> list[np.ndarray]:
-        """states: per robot (q, η) or (q, η, η̇, W) with the last acceleration and end-effector load (the wrist
-        force-torque reading), which the safety constraints linearize about."""
+    def __call__(self, t: float, states: list[tuple[RobotData, np.ndarray, np.ndarray]]) -> list[np.ndarray]:
+        """states: per robot (data, η̇, W): data evaluated at its state (q, η) (``mm_dynamics.state.evaluate``,
+        full level), the last reduced acceleration and end-effector load (the wrist force-torque reading), which
+        the safety constraints linearize about."""
         g = self.gains
         m = len(self.robots)
         osps, a_star = [], np.zeros(6 * m)
         p_now, R_now, Pdot = np.zeros((m, 3)), np.zeros((m, 3, 3)), np.zeros(6 * m)
+        F = self.task.formation(t)[0]
+        o = self.task.object_motion(t, F)
         for k, (r, st) in enumerate(zip(self.robots, states)):
-            q, eta = st[0], st[1]
-            osp = operational_space(r.mm, q, eta)
-            ee = ee_motion(r.mm, q, eta)
-            pd, Rd, vd, wd, ad, ald = self.desired_grasp(r, t)
-            e_p, e_r = pd - ee.p, pin.log3(Rd @ ee.R.T)
-            a_star[6 * k:6 * k + 3] = ad + g.kd * (vd - ee.v) + g.kp * e_p
-            a_star[6 * k + 3:6 * k + 6] = ald + g.kd * (wd - ee.w) + g.kp * e_r
-            p_now[k], R_now[k] = ee.p, ee.R
-            Pdot[6 * k:6 * k + 6] = np.concatenate([ee.v, ee.w])
+            d = st[0]
+            osp = operational_space(r.mm, d)
+            pd, Rd, vd, wd, ad, ald = self.desired_grasp(r, o)
+            e_p, e_r = pd - d.ee_p, pin.log3(Rd @ d.ee_R.T)
+            a_star[6 * k:6 * k + 3] = ad + g.kd * (vd - d.ee_v) + g.kp * e_p
+            a_star[6 * k + 3:6 * k + 6] = ald + g.kd * (wd - d.ee_w) + g.kp * e_r
+            p_now[k], R_now[k] = d.ee_p, d.ee_R
+            Pdot[6 * k:6 * k + 3], Pdot[6 * k + 3:6 * k + 6] = d.ee_v, d.ee_w
             osps.append(osp)
         Ro = object_rotation(R_now, self.R_ref)
-        F_grav = np.kron(np.eye(2 * m), Ro) @ (self.f_g @ (Ro.T @ self.gravity))
+        F_grav = (self.f_g @ (Ro.T @ self.gravity)).reshape(2 * m, 3) @ Ro.T   # R̄ Ψᵀ f_g(R_oᵀ g), per 3-block
         aug = augmented_object_model(self.M0, self.C0, self.K0, self.p_ref, self.R_ref, p_now, R_now, Pdot,
-                                     [(o.Lambda, o.mu, o.nu, np.zeros(6)) for o in osps], F_i=F_grav)
+                                     [(o.Lambda, o.mu, o.nu, np.zeros(6)) for o in osps], F_i=F_grav.ravel(),
+                                     R_o=Ro)
         F_all = aug.Lambda @ a_star + aug.mu + aug.nu - aug.F
         own = np.concatenate([o.Lambda @ a_star[6 * k:6 * k + 6] + o.mu + o.nu for k, o in enumerate(osps)])
         G_nom = F_all - own  # the object's share: what each grasp must exert on the object
-        maps = [self._actuator_map(r, osps[k], st[0], st[1], t) for k, (r, st) in enumerate(zip(self.robots, states))]
+        maps = [self._actuator_map(r, osps[k], st[0], F) for k, (r, st) in enumerate(zip(self.robots, states))]
         if self.distribution is not None:
             G = self._distribute(p_now, G_nom, own, maps, states, t, self._stress_limits(Ro))
         else:
@@ -234,7 +242,8 @@ class CarryController:
         measured wrenches makes an oscillating fixed-point loop)."""
         if self.stress is None or self.distribution is None:
             return None
-        G = self.last_G if self.last_G is not None else np.kron(np.eye(2 * len(self.robots)), Ro) @ self.stress.G_ref
+        m = len(self.robots)
+        G = self.last_G if self.last_G is not None else (self.stress.G_ref.reshape(2 * m, 3) @ Ro.T).ravel()
         vm, A = self.stress.linearized(G, Ro)
         return StressLimits(vm, A, G, (1.0 - self.distribution.cushion) * self.stress.limit)
 
@@ -246,29 +255,27 @@ class CarryController:
             f_int = cfg.internal_force * quintic(t / max(self.task.hold, 1e-9))[0]
             d = p_now - p_now.mean(axis=0)
             raw = np.concatenate([np.concatenate([f_int * dk / np.linalg.norm(dk), np.zeros(3)]) for dk in d])
-            G_nom = G_nom + raw - np.linalg.pinv(A) @ (A @ raw)  # internal: no net wrench on the object
+            G_nom = G_nom + raw - pinv_kernel(A) @ (A @ raw)  # internal: no net wrench on the object
         limits = []
         for k, (r, st) in enumerate(zip(self.robots, states)):
-            q, eta = st[0], st[1]
-            ed = st[2] if len(st) > 2 else np.zeros(r.mm.n_eta)
+            data, ed = st[0], st[1]
             # linearize about the last commanded distribution (the measured load lags it by a step, and a
             # constraint bound moving with the measurement makes an oscillating fixed-point loop)
             if self.last_G is not None:
                 W0 = -self.last_G[6 * k:6 * k + 6]
             else:
-                W0 = st[3] if len(st) > 3 else -G_nom[6 * k:6 * k + 6]
+                W0 = st[2]
             Bp, JT, null = maps[k]
-            u0 = Bp @ (JT @ (own[6 * k:6 * k + 6] - W0)) + null
-            gr = wheel_ground_reactions(r.mm, q, eta, ed, u0, W0)
-            D = normal_force_sensitivity(gr.contact_points, gr.com, gr.ee_point)
+            U = Bp @ JT
+            u0 = U @ (own[6 * k:6 * k + 6] - W0) + null
+            gr = wheel_ground_reactions(r.mm, data, ed, u0, W0)
+            D = normal_force_sensitivity(gr)
             if r.n_min is None:
                 r.n_min = cfg.n_min_fraction * gr.normal  # the static start sets N_min
                 r.n_floor = r.n_min + cfg.cushion * gr.normal
-            U = Bp @ JT
             # tangential forces: λ = P resid[rows], resid = rnea − joint(u) − J_eeᵀ W with W = −G, u = u⁰ + U ΔG
-            J_ee = ee_jacobian(r.mm, r.mm.pin_configuration(q))
             rows = gr.multiplier_rows
-            T = gr.multiplier_map @ (J_ee.T[rows] - (actuator_maps(r.mm).joint @ U)[rows])
+            T = gr.multiplier_map @ (data.J_pin.T[rows] - (r.mm.actuators.joint @ U)[rows])
             tang = np.empty(2 * len(gr.normal))
             tang[0::2], tang[1::2] = gr.longitudinal, gr.lateral
             limits.append(RobotLimits(gr.normal, D, r.n_floor, tang, T,
@@ -280,13 +287,14 @@ class CarryController:
                 self.bound.setdefault(grp, t)
         return sol.G
 
-    def _actuator_map(self, r: RobotTaskFrame, osp, q, eta, t: float):
-        """(B⁺, Jᵀ, B⁺Nᵀ Γ0): u = B⁺Jᵀ F + B⁺Nᵀ Γ0 for an operational force F."""
+    def _actuator_map(self, r: RobotTaskFrame, osp, data: RobotData, formation):
+        """(B⁺, Jᵀ, B⁺Nᵀ Γ0): u = B⁺Jᵀ F + B⁺Nᵀ Γ0 for an operational force F; ``formation``: the task's
+        formation-frame motion at the instant."""
         g = self.gains
-        mm = r.mm
+        mm, q, eta = r.mm, data.q, data.eta
         rd = osp.reduced
         n = mm.n_eta
-        xi_ref, xi_dot_ff, phi_ref = self._base_reference(r, t, q)
+        xi_ref, xi_dot_ff, phi_ref = self._base_reference(r, formation, q)
         ed0 = np.zeros(n)
         nm = mm.n_mobility
         ed0[:nm] = np.asarray(xi_dot_ff) + g.k_speed * (np.asarray(xi_ref) - eta[:nm])
@@ -296,5 +304,5 @@ class CarryController:
         ed0[mm.eta_arm0:] = g.kp_posture * (r.q_arm0 - q[mm.seed_arm0:]) - g.kd_posture * eta[mm.eta_arm0:]
         Gam0 = rd.Q @ ed0 + rd.f + rd.g
         N_T = np.eye(n) - osp.J.T @ osp.Jbar.T
-        Bp = np.linalg.pinv(reduced_input_matrix(mm, rd.S))  # least norm: redundant drive wheels share the torque
+        Bp = pinv_kernel(reduced_input_matrix(mm, rd.S))  # least norm: redundant drive wheels share the torque
         return Bp, osp.J.T, Bp @ (N_T @ Gam0)

@@ -175,9 +175,10 @@ class CarryTask:
         al = np.array([0.0, 0.0, sdd * k + sd * sd * dk])
         return FrameMotion(p, _rz(yaw_w), sd * t_hat, w, sdd * t_hat + sd * sd * k * n_hat, al), sd, k
 
-    def object_motion(self, t: float) -> FrameMotion:
-        """Desired motion of the object frame: rigid on F, raised by the lift profile."""
-        F, _, _ = self.formation(t)
+    def object_motion(self, t: float, F: FrameMotion | None = None) -> FrameMotion:
+        """Desired motion of the object frame: rigid on F, raised by the lift profile (``F``: the formation's
+        motion at t when the caller has it)."""
+        F = self.formation(t)[0] if F is None else F
         z, zd, zdd = self.height(t)
         r = F.R @ self.r_FO
         ez = np.array([0.0, 0.0, 1.0])
@@ -209,10 +210,10 @@ class ResumedCarry(CarryTask):
             self.dp = np.asarray(p_now, float) - m.p
             self.dth = pin.log3(np.asarray(R_now, float) @ m.R.T)
 
-    def object_motion(self, t: float) -> FrameMotion:
+    def object_motion(self, t: float, F: FrameMotion | None = None) -> FrameMotion:
         """The task's motion plus the start offset, blended out with a quintic over ``ramp`` (small-angle for the
         rotation's rates)."""
-        m = CarryTask.object_motion(self, t)
+        m = CarryTask.object_motion(self, t, F)
         q, dq, ddq = quintic((t - self.t_r) / self.ramp)
         b, bd, bdd = 1.0 - q, -dq / self.ramp, -ddq / self.ramp ** 2
         return FrameMotion(m.p + b * self.dp, pin.exp3(b * self.dth) @ m.R, m.v + bd * self.dp,

@@ -22,3 +22,11 @@ def cross_rows(a: np.ndarray, b: np.ndarray) -> np.ndarray:
 def skew(r: np.ndarray) -> np.ndarray:
     """[r]× with [r]× w = r × w."""
     return np.array([[0.0, -r[2], r[1]], [r[2], 0.0, -r[0]], [-r[1], r[0], 0.0]])
+
+
+def block_rotation(R: np.ndarray, n: int) -> np.ndarray:
+    """diag(R, …, R) (3n, 3n): one rotation acting on every 3-block of a stacked vector (np.kron costs ~30 µs)."""
+    out = np.zeros((3 * n, 3 * n))
+    for k in range(n):
+        out[3 * k:3 * k + 3, 3 * k:3 * k + 3] = R
+    return out

@@ -16,42 +16,51 @@ from typing import Callable
 import numpy as np
 
 from .dynamics import actuator_power, forward_dynamics
+from .model import MobileManipulator
+from .state import RobotData, evaluate
 
-InputFn = Callable[[float, np.ndarray, np.ndarray], np.ndarray]
-LoadFn = Callable[[float, np.ndarray, np.ndarray], "np.ndarray | None"]
+InputFn = Callable[[float, RobotData], np.ndarray]             # (t, state) -> u
+LoadFn = Callable[[float, RobotData], "np.ndarray | None"]      # (t, state) -> end-effector load
 
 ORDER = 4
 
 
-def state_derivative(mm, t: float, q: np.ndarray, eta: np.ndarray, inputs: InputFn,
+def state_derivative(mm: MobileManipulator, data: RobotData, t: float, inputs: InputFn,
                      load: LoadFn | None = None, free: slice | None = None
                      ) -> tuple[np.ndarray, np.ndarray, float]:
-    """(q̇_seed, η̇, actuator power [W]) at time ``t`` [s] with efforts ``inputs(t, q, η)``;
-    ``free`` locks the other reduced speeds (:func:`mm_dynamics.dynamics.forward_dynamics`)."""
-    u = inputs(t, q, eta)
-    w = load(t, q, eta) if load is not None else None
-    qd, ed = forward_dynamics(mm, q, eta, u, w, free)
+    """(q̇_seed, η̇, actuator power [W]) at data's state (evaluated, any level) and time ``t`` [s] with efforts
+    ``inputs(t, data)``; ``free`` locks the other reduced speeds (:func:`mm_dynamics.dynamics.forward_dynamics`)."""
+    u = inputs(t, data)
+    w = load(t, data) if load is not None else None
+    qd, ed = forward_dynamics(mm, data, u, w, free)
     return qd, ed, actuator_power(mm, u, qd)
 
 
-def rk4_step(mm, t: float, q: np.ndarray, eta: np.ndarray, dt: float, inputs: InputFn,
-             load: LoadFn | None = None, free: slice | None = None) -> tuple[np.ndarray, np.ndarray, float]:
-    """One classical RK4 step of length ``dt`` [s].
+def rk4_step(mm: MobileManipulator, data: RobotData, t: float, q: np.ndarray, eta: np.ndarray, dt: float,
+             inputs: InputFn, load: LoadFn | None = None, free: slice | None = None,
+             start: RobotData | None = None) -> tuple[np.ndarray, np.ndarray, float]:
+    """One classical RK4 step of length ``dt`` [s] from (q, η).
 
+    ``data`` is scratch for the stages (evaluated at ``frames=False``); ``start``, when given, is a data already
+    evaluated at (q, η) (the caller's state: it is read, not overwritten) and serves the first stage.
     Returns the new (q_seed, η) and the actuator work done during the step [J],
     integrated with the same RK4 weights (4th order).
     """
     h2 = 0.5 * dt
-    kq1, ke1, p1 = state_derivative(mm, t, q, eta, inputs, load, free)
-    kq2, ke2, p2 = state_derivative(mm, t + h2, q + h2 * kq1, eta + h2 * ke1, inputs, load, free)
-    kq3, ke3, p3 = state_derivative(mm, t + h2, q + h2 * kq2, eta + h2 * ke2, inputs, load, free)
-    kq4, ke4, p4 = state_derivative(mm, t + dt, q + dt * kq3, eta + dt * ke3, inputs, load, free)
+    first = start if start is not None else evaluate(mm, data, q, eta, frames=False)
+    kq1, ke1, p1 = state_derivative(mm, first, t, inputs, load, free)
+    kq2, ke2, p2 = state_derivative(mm, evaluate(mm, data, q + h2 * kq1, eta + h2 * ke1, False), t + h2,
+                                    inputs, load, free)
+    kq3, ke3, p3 = state_derivative(mm, evaluate(mm, data, q + h2 * kq2, eta + h2 * ke2, False), t + h2,
+                                    inputs, load, free)
+    kq4, ke4, p4 = state_derivative(mm, evaluate(mm, data, q + dt * kq3, eta + dt * ke3, False), t + dt,
+                                    inputs, load, free)
     s = dt / 6.0
     return (q + s * (kq1 + 2.0 * kq2 + 2.0 * kq3 + kq4), eta + s * (ke1 + 2.0 * ke2 + 2.0 * ke3 + ke4),
             s * (p1 + 2.0 * p2 + 2.0 * p3 + p4))
 
 
-def integrate(mm, t: float, q: np.ndarray, eta: np.ndarray, duration: float, dt: float,
+def integrate(mm: MobileManipulator, t: float, q: np.ndarray, eta: np.ndarray, duration: float, dt: float,
               inputs: InputFn, load: LoadFn | None = None, substeps: int = 1
               ) -> tuple[np.ndarray, np.ndarray, float]:
     """Advance by ``duration`` [s] in steps of ``dt`` split into ``substeps`` RK4 substeps.
@@ -62,7 +71,8 @@ def integrate(mm, t: float, q: np.ndarray, eta: np.ndarray, duration: float, dt:
         raise ValueError(f"duration {duration} is not a multiple of dt {dt}")
     h = dt / substeps
     work = 0.0
+    data = RobotData(mm)
     for k in range(n * substeps):
-        q, eta, dw = rk4_step(mm, t + k * h, q, eta, h, inputs, load)
+        q, eta, dw = rk4_step(mm, data, t + k * h, q, eta, h, inputs, load)
         work += dw
     return q, eta, work

@@ -11,12 +11,15 @@ from __future__ import annotations
 import numpy as np
 import pinocchio as pin
 
+from .model import MobileManipulator
+from .state import RobotData, evaluate
+
 
 class UnreachableGrasp(ValueError):
     """The end effector cannot reach the requested frame; the message says how far it stays."""
 
 
-def solve_arm_ik(mm, q_seed: np.ndarray, target: pin.SE3, *, tol: float = 1e-10, max_iter: int = 400,
+def solve_arm_ik(mm: MobileManipulator, q_seed: np.ndarray, target: pin.SE3, *, tol: float = 1e-10, max_iter: int = 400,
                  damping: float = 1e-6, max_step: float = 0.2) -> np.ndarray:
     """q_seed with the arm joints moved so that the end-effector frame equals ``target`` (world).
 
@@ -35,15 +38,18 @@ def solve_arm_ik(mm, q_seed: np.ndarray, target: pin.SE3, *, tol: float = 1e-10,
     """
     if mm.n_arm == 0:
         raise UnreachableGrasp(f"robot {mm.spec.name!r} has no arm")
-    model, data = mm.model, mm.data
+    model = mm.model
+    state = RobotData(mm)
+    data = state.pin
     q = np.array(q_seed, float)
+    eta = np.zeros(mm.n_eta)
     arm_idx_q = [model.joints[model.getJointId(n)].idx_q for n in mm.arm_joint_names]
     lower = np.array([model.lowerPositionLimit[i] for i in arm_idx_q])
     upper = np.array([model.upperPositionLimit[i] for i in arm_idx_q])
     a0, n = mm.seed_arm0, mm.n_arm
     err = np.full(6, np.inf)
     for _ in range(max_iter):
-        qp = mm.pin_configuration(q)
+        qp = evaluate(mm, state, q, eta, frames=False).q_pin
         pin.forwardKinematics(model, data, qp)
         pin.updateFramePlacement(model, data, mm.ee_frame)
         err = pin.log6(data.oMf[mm.ee_frame].actInv(target)).vector

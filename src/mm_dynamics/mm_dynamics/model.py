@@ -26,7 +26,6 @@ Two coordinate sets are kept (see README "Coordinates"):
 from __future__ import annotations
 
 import contextlib
-import math
 import os
 import sys
 from dataclasses import dataclass
@@ -38,7 +37,6 @@ import pinocchio as pin
 
 from .config import RobotSpec, WheelSpec
 from .errors import ConfigError
-from .steering import steering_angle
 
 
 @dataclass
@@ -102,10 +100,11 @@ def _load_arm(spec: RobotSpec) -> pin.Model:
 
 
 class MobileManipulator:
-    """Constant description of one mobile manipulator plus Pinocchio scratch data.
+    """Constant description of one mobile manipulator: the Pinocchio model, coordinate layouts, the state
+    kernel's packed constants (``state_layout``) and the actuator maps (``actuators``), all built here.
 
-    Build with :func:`build_mobile_manipulator`.  Like Pinocchio's Model/Data pair,
-    the attributes are the model; ``data`` is scratch space reused by every call.
+    Build with :func:`build_mobile_manipulator`.  Like Pinocchio's Model/Data pair, this is the model; what is
+    evaluated at one state lives in a ``mm_dynamics.state.RobotData`` (one per robot and use).
     """
 
     def __init__(self, spec: RobotSpec) -> None:
@@ -190,10 +189,12 @@ class MobileManipulator:
                 wi.steer_v, wi.steer_q = js.idx_v, js.idx_q
             if wi.spec.kind == "castor":
                 wi.swivel_v = model.joints[model.getJointId(f"{wi.spec.name}_swivel")].idx_v
+        self.wheel_joints = [model.getJointId(f"{wi.spec.name}_spin") for wi in self.wheels]   # centers' joints
+        self.wheel_radius = np.array([wi.spec.radius for wi in self.wheels])
         self.base_joint = model.getJointId("base")
         self.base_frame = model.getFrameId("base")
         self.model = model
-        self.data = model.createData()
+        self.mass = float(pin.computeTotalMass(model))   # [kg]
         self.nv = model.nv
         self.nq = model.nq
         self.n_arm = model.nv - self.n_platform_v
@@ -227,51 +228,18 @@ class MobileManipulator:
                 cs_q.append(model.joints[model.getJointId(f"{wi.spec.name}_swivel")].idx_q)
         self._plat_cs = (np.array(cs_seed, int), np.array(cs_q, int))
         self.joint_names_seed = self._seed_names()
-        # constant index lists for pin_configuration
-        self._q_template = pin.neutral(self.model)
-        self._steer_q = [(k, wi.steer_q) for k, wi in enumerate(self.wheels) if wi.steer_q >= 0]
-        self._cs_pairs = list(zip(self._plat_cs[0].tolist(), self._plat_cs[1].tolist()))
-        self._cs_pairs += list(zip(self._arm_cs[0].tolist(), self._arm_cs[1].tolist()))
-        self._arm_seed, self._arm_q = self._arm_direct
         from .dynamics import actuator_maps  # late imports: these modules take this class
-        from .nonholonomic import check_mobility
+        from .nonholonomic import check_mobility, state_layout
 
-        check_mobility(self)  # also builds the cached layout used by velocity_maps
-        actuator_maps(self)
+        self.state_layout = state_layout(self)
+        check_mobility(self)
+        self.actuators = actuator_maps(self)
 
     def _seed_names(self) -> list[str]:
         names = ["x", "y", "theta"] + [f"{g}" for g in self.groups]
         names += [f"{w.spec.name}_swivel" for w in self.wheels if w.swivel_seed >= 0]
         names += [f"{w.spec.name}_spin" for w in self.wheels]
         return names + list(self.arm_joint_names)
-
-    # ------------------------------------------------------------------ coordinates
-    def steering_angles(self, q_seed: np.ndarray) -> list[tuple[float, float, float]]:
-        """(φ^{w_j}, dφ^{w_j}/dφ, d²φ^{w_j}/dφ²) for every wheel (zeros for unsteered)."""
-        out = []
-        for wi in self.wheels:
-            if wi.group >= 0:
-                out.append(steering_angle(wi.spec.steering, wi.spec.position, q_seed[3 + wi.group]))
-            else:
-                out.append((0.0, 0.0, 0.0))
-        return out
-
-    def pin_configuration(self, q_seed: np.ndarray, steer: list | None = None) -> np.ndarray:
-        """Pinocchio configuration q_pin from the seed coordinates ``q_seed``."""
-        steer = self.steering_angles(q_seed) if steer is None else steer
-        qs = q_seed.tolist()
-        qp = self._q_template.copy()
-        th = qs[2]
-        qp[0], qp[1], qp[2], qp[3] = qs[0], qs[1], math.cos(th), math.sin(th)
-        for k, iq in self._steer_q:
-            qp[iq] = steer[k][0]
-        for i_seed, iq in self._cs_pairs:
-            a = qs[i_seed]
-            qp[iq] = math.cos(a)
-            qp[iq + 1] = math.sin(a)
-        if self.n_arm:
-            qp[self._arm_q] = q_seed[self._arm_seed]
-        return qp
 
     def neutral_seed(self) -> np.ndarray:
         """All coordinates zero, arm at its configured initial posture."""

@@ -125,26 +125,20 @@ class StressSensitivity:
         self.s_ref = group.stress_measures(x, R)
         self.G_ref = np.asarray(G_ref, float)
 
-    def _to_reference(self, R_o: np.ndarray) -> np.ndarray:
-        return np.kron(np.eye(2 * self.m), np.asarray(R_o).T)   # world → reference axes, every grasp block
+    def _to_reference(self, G: np.ndarray, R_o: np.ndarray) -> np.ndarray:
+        """Grasp wrenches (6m,) from world axes to the reference axes (R_oᵀ on every 3-block)."""
+        return (np.asarray(G, float).reshape(2 * self.m, 3) @ np.asarray(R_o)).ravel()
 
     def measures_at(self, G: np.ndarray, R_o: np.ndarray) -> np.ndarray:
         """(E, k) the stress measures the model predicts for grasp wrenches G (6m, world axes) on the object
         turned by R_o from the reference."""
-        return self.s_ref + self.L @ (self._to_reference(R_o) @ G - self.G_ref)
+        return self.s_ref + self.L @ (self._to_reference(G, R_o) - self.G_ref)
 
     def linearized(self, G: np.ndarray, R_o: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """(vm (E,), A (E, 6m)): the predicted von Mises stress [Pa] at grasp wrenches G (world axes) and its
-        gradient in G: vm(G′) ≈ vm + A (G′ − G)."""
-        s = self.measures_at(G, R_o)
-        E, k = s.shape
-        vm = self.obj.group.von_mises_of(s)
-        h = 1e-6 * (np.abs(s).max(axis=0) + 1e-3 * np.abs(s).max() + 1e-12)   # per-component step
-        probe = np.repeat(s[None], 2 * k, axis=0)
-        for i in range(k):
-            probe[2 * i, :, i] += h[i]
-            probe[2 * i + 1, :, i] -= h[i]
-        v = self.obj.group.von_mises_of(probe)                                  # (2k, E)
-        grad = ((v[0::2] - v[1::2]) / (2.0 * h[:, None])).T                     # (E, k) ∂vm/∂s
-        A_ref = np.einsum("ek,ekj->ej", grad, self.L)                            # (E, 6m) reference axes
-        return vm, A_ref @ self._to_reference(R_o)
+        gradient in G: vm(G′) ≈ vm + A (G′ − G); A = (∂vm/∂s) L R̄ᵀ with the closed-form ∂vm/∂s of the element
+        type (``von_mises_gradient``)."""
+        vm, grad = self.obj.group.von_mises_gradient(self.measures_at(G, R_o))   # (E,), (E, k)
+        A_ref = np.einsum("ek,ekj->ej", grad, self.L)                           # (E, 6m) reference axes
+        E = len(vm)
+        return vm, (A_ref.reshape(E, 2 * self.m, 3) @ np.asarray(R_o).T).reshape(E, 6 * self.m)

@@ -16,7 +16,8 @@ from mm_controller.low_level import DriveSteerPD
 from mm_dynamics.dynamics import actuator_names, kinetic_energy
 from mm_dynamics.integrator import rk4_step
 from mm_dynamics.model import MobileManipulator, build_mobile_manipulator
-from mm_dynamics.nonholonomic import rolling_constraint_matrix, velocity_maps
+from mm_dynamics.nonholonomic import rolling_constraint_matrix
+from mm_dynamics.state import RobotData, evaluate
 
 from .conversions import JOINT_STATE, ODOMETRY, msg_from_joint_state, msg_from_odometry
 from .scenario import RobotEntry, Scenario, initial_state, run_description
@@ -31,6 +32,8 @@ class RobotRun:
     control: DriveSteerPD
     q: np.ndarray
     eta: np.ndarray
+    data: RobotData       # evaluated at (q, η) when sampled; the integrator's scratch in between
+    stage: RobotData
     work: float = 0.0
     max_constraint: float = 0.0
     t: list = field(default_factory=list)
@@ -50,19 +53,17 @@ def build_robot(entry: RobotEntry) -> RobotRun:
     if c.arm is not None:
         arm = (c.arm.kp, c.arm.kd, q[mm.seed_arm0:].copy())
     law = DriveSteerPD(mm, c.drive_torque, {g: (s.kp, s.kd, s.reference) for g, s in c.steer.items()}, arm)
-    return RobotRun(entry, mm, law, q, eta)
+    return RobotRun(entry, mm, law, q, eta, RobotData(mm), RobotData(mm))
 
 
-def joint_state_arrays(mm: MobileManipulator, q: np.ndarray, eta: np.ndarray, u: np.ndarray):
-    """Names, positions [rad], velocities [rad/s], efforts [N m] of every Pinocchio joint but the base,
-    and the Pinocchio velocity v = S η (its first three entries are the body twist).
+def joint_state_arrays(mm: MobileManipulator, data: RobotData, u: np.ndarray):
+    """Names, positions [rad], velocities [rad/s], efforts [N m] of every Pinocchio joint but the base at data's
+    state, and the Pinocchio velocity v = S η (its first three entries are the body twist).
 
     A steering group's torque τ_φ is reported split on its n wheels' steering joints as
     τ_φ / (n dφ^{w_j}/dφ) (the split with the same power; for one identity-coupled wheel it is τ_φ).
     """
-    steer = mm.steering_angles(q)
-    S, _, _ = velocity_maps(mm, q, eta, steer)
-    v = S @ eta
+    q, v = data.q, data.v
     names, pos, vel, eff = [], [], [], []
     names_u = actuator_names(mm)
     group_size = {g: sum(1 for wi in mm.wheels if wi.group == k) for k, g in enumerate(mm.groups)}
@@ -71,9 +72,10 @@ def joint_state_arrays(mm: MobileManipulator, q: np.ndarray, eta: np.ndarray, u:
         if wi.steer_v >= 0:
             g = mm.groups[wi.group]
             names.append(f"{w.name}_steer")
-            pos.append(steer[k][0])
+            pos.append(data.q_pin[wi.steer_q])
             vel.append(v[wi.steer_v])
-            eff.append(u[names_u.index(f"{g}_steer")] / (group_size[g] * steer[k][1]))
+            dbeta = data.S[wi.steer_v, mm.eta_group0 + wi.group]   # dφ^w/dφ
+            eff.append(u[names_u.index(f"{g}_steer")] / (group_size[g] * dbeta))
         if wi.swivel_v >= 0:
             names.append(f"{w.name}_swivel")
             pos.append(q[wi.swivel_seed])
@@ -88,7 +90,7 @@ def joint_state_arrays(mm: MobileManipulator, q: np.ndarray, eta: np.ndarray, u:
         pos += list(q[mm.seed_arm0:])
         vel += list(v[mm.arm_v0:])
         eff += list(u[len(names_u) - mm.n_arm:])
-    return names, np.array(pos), np.array(vel), np.array(eff), v
+    return names, np.array(pos), np.array(vel), np.array(eff), v.copy()
 
 
 @dataclass
@@ -127,7 +129,7 @@ def run_scenario(scenario: Scenario, duration: float | None = None, record: Path
             for r in robots:
                 for i in range(steps_per_sample):
                     ti = t + i * dt
-                    r.q, r.eta, dw = rk4_step(r.mm, ti, r.q, r.eta, dt, r.control)
+                    r.q, r.eta, dw = rk4_step(r.mm, r.stage, ti, r.q, r.eta, dt, r.control)
                     r.work += dw
     finally:
         if writer is not None:
@@ -138,16 +140,17 @@ def run_scenario(scenario: Scenario, duration: float | None = None, record: Path
 
 def _sample(r: RobotRun, t: float, t_ns: int, writer, check_constraints: bool) -> None:
     mm = r.mm
-    u = r.control(t, r.q, r.eta)
-    names, pos, vel, eff, v = joint_state_arrays(mm, r.q, r.eta, u)
+    data = evaluate(mm, r.data, r.q, r.eta)
+    u = r.control(t, data)
+    names, pos, vel, eff, v = joint_state_arrays(mm, data, u)
     r.t.append(t)
     r.q_hist.append(r.q.copy())
     r.eta_hist.append(r.eta.copy())
     r.u_hist.append(u)
-    r.energy_hist.append(kinetic_energy(mm, r.q, r.eta))
+    r.energy_hist.append(kinetic_energy(mm, data))
     r.work_hist.append(r.work)
     if check_constraints:
-        A = rolling_constraint_matrix(mm, mm.pin_configuration(r.q))
+        A = rolling_constraint_matrix(mm, data)
         r.max_constraint = max(r.max_constraint, float(np.abs(A @ v).max()))
     if writer is not None:
         name = r.entry.name

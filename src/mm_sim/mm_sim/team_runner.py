@@ -98,7 +98,7 @@ class Monitor:
         self.update()
 
     def _report(self, r, static: StabilityReport | None) -> StabilityReport:
-        return stability_margins(r.mm, r.q, r.eta, r.eta_dot, r.u, r.load, static=static,
+        return stability_margins(r.mm, r.data, r.eta_dot, r.u, r.load, static=static,
                                  thresholds=self.thresholds, braked=r.free is not None)
 
     def update(self) -> None:
@@ -144,7 +144,7 @@ def tracking_error(p, R, pd, Rd) -> tuple[float, float]:
 def robot_messages(r, t_ns: int) -> list[tuple[str, dict]]:
     """/mmK/odom, /mmK/joint_states and /mmK/grasp_wrench of robot side ``r`` at its current state."""
     mm = r.mm
-    names, pos, vel, eff, v = joint_state_arrays(mm, r.q, r.eta, r.u)
+    names, pos, vel, eff, v = joint_state_arrays(mm, r.data, r.u)
     return [(f"/{r.name}/odom", msg_from_odometry(r.name, t_ns, r.q, v[:3], mm.spec.platform.com_height)),
             (f"/{r.name}/joint_states", msg_from_joint_state(t_ns, names, pos, vel, eff)),
             (f"/{r.name}/grasp_wrench", msg_from_wrench(t_ns, r.load))]

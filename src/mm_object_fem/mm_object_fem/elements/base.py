@@ -67,5 +67,8 @@ class ElementGroup(Protocol):
     def von_mises_of(self, measures: np.ndarray) -> np.ndarray:
         """(…,) von Mises stress [Pa] from stress measures (…, k): von_mises = von_mises_of(stress_measures)."""
 
+    def von_mises_gradient(self, measures: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """(von_mises_of(measures) (E,), its gradient in the measures (E, k)), closed form."""
+
     def element_volumes(self) -> np.ndarray:
         """(n_elements,) reference volumes [m³]."""

@@ -156,6 +156,11 @@ class RectangularSection:
         return (np.abs(N) / self.area + np.abs(My) * self.c_z / self.Iy
                 + np.abs(Mz) * self.c_y / self.Iz)
 
+    def max_normal_stress_gradient(self, N, My, Mz):
+        """(∂σ/∂N, ∂σ/∂M_y, ∂σ/∂M_z) of :meth:`max_normal_stress` [1/m², 1/m³] (sign(·) at the kinks,
+        0 at a zero resultant: the central difference there)."""
+        return np.sign(N) / self.area, np.sign(My) * (self.c_z / self.Iy), np.sign(Mz) * (self.c_y / self.Iz)
+
 
 @dataclass(frozen=True)
 class TubeSection:
@@ -213,6 +218,12 @@ class TubeSection:
     def max_normal_stress(self, N, My, Mz):
         """Peak |σ| [Pa] on the outer perimeter: |N|/A + r_o sqrt(M_y² + M_z²)/I (exact)."""
         return np.abs(N) / self.area + self.outer * np.hypot(My, Mz) / self.Iy
+
+    def max_normal_stress_gradient(self, N, My, Mz):
+        """(∂σ/∂N, ∂σ/∂M_y, ∂σ/∂M_z) of :meth:`max_normal_stress` [1/m², 1/m³] (0 at a zero resultant)."""
+        M = np.hypot(My, Mz)
+        scale = np.divide(self.outer / self.Iy, M, out=np.zeros_like(M), where=M > 0.0)
+        return np.sign(N) / self.area, My * scale, Mz * scale
 
 
 class CircularSection(TubeSection):
@@ -807,3 +818,24 @@ class CorotationalBeams:
         sig = self.section.max_normal_stress(sf[..., 0], sf[..., 2], sf[..., 3])
         tau = np.abs(sf[..., 1]) * self._tau_per_T
         return np.sqrt(sig ** 2 + 3.0 * tau ** 2).max(axis=-1)
+
+    def von_mises_gradient(self, measures: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """(vm (E,), ∂vm/∂measures (E, 8)) in closed form: at the end section with the larger stress,
+        ∂vm = (σ ∂σ + 3 τ ∂τ)/vm with ∂τ/∂T = sign(T) τ/T (zero gradient where vm = 0)."""
+        sf = np.asarray(measures).reshape(-1, 2, 4)
+        N, T, My, Mz = sf[..., 0], sf[..., 1], sf[..., 2], sf[..., 3]
+        sig = self.section.max_normal_stress(N, My, Mz)
+        tau = np.abs(T) * self._tau_per_T
+        vm_ends = np.sqrt(sig ** 2 + 3.0 * tau ** 2)
+        end = np.argmax(vm_ends, axis=1)                 # the first end on a tie, as max() counts it
+        rows = np.arange(len(sf))
+        vm = vm_ends[rows, end]
+        inv = np.divide(1.0, vm, out=np.zeros_like(vm), where=vm > 0.0)
+        dN, dMy, dMz = self.section.max_normal_stress_gradient(N[rows, end], My[rows, end], Mz[rows, end])
+        s_, t_ = sig[rows, end] * inv, tau[rows, end] * inv
+        grad = np.zeros_like(sf)
+        grad[rows, end, 0] = s_ * dN
+        grad[rows, end, 1] = 3.0 * t_ * np.sign(T[rows, end]) * self._tau_per_T
+        grad[rows, end, 2] = s_ * dMy
+        grad[rows, end, 3] = s_ * dMz
+        return vm, grad.reshape(len(sf), 8)

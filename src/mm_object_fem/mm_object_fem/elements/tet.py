@@ -838,6 +838,19 @@ class CorotationalTets:
         return np.sqrt(0.5 * ((s[0] - s[1]) ** 2 + (s[1] - s[2]) ** 2 + (s[2] - s[0]) ** 2)
                        + 3.0 * (s[3] ** 2 + s[4] ** 2 + s[5] ** 2))
 
+    def von_mises_gradient(self, measures: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """(vm (E,), ∂vm/∂measures (E, 6)) in closed form: ∂vm/∂σ_xx = (2σ_xx − σ_yy − σ_zz)/(2 vm) (and
+        cyclically), ∂vm/∂τ = 3τ/vm (zero gradient where vm = 0)."""
+        s = np.asarray(measures)
+        vm = self.von_mises_of(s)
+        inv = np.divide(1.0, vm, out=np.zeros_like(vm), where=vm > 0.0)
+        grad = np.empty_like(s)
+        grad[:, 0] = (2.0 * s[:, 0] - s[:, 1] - s[:, 2]) * (0.5 * inv)
+        grad[:, 1] = (2.0 * s[:, 1] - s[:, 2] - s[:, 0]) * (0.5 * inv)
+        grad[:, 2] = (2.0 * s[:, 2] - s[:, 0] - s[:, 1]) * (0.5 * inv)
+        grad[:, 3:] = 3.0 * s[:, 3:] * inv[:, None]
+        return vm, grad
+
     def inverted(self, x: np.ndarray) -> np.ndarray:
         """(E,) bool: elements with det F <= 0 at positions x (handled, but worth reporting)."""
         out = np.empty(self.n_elements, dtype=bool)

@@ -54,8 +54,9 @@ def main(args=None) -> None:
         if now != phase:
             phase = now
             node.get_logger().info(f"t = {n * st.h:.3f} s: task phase {phase}")
-        states = take_states(lock, robots, n)
-        us = ctrl(n * st.h, [(s.q, s.eta, s.eta_dot, s.load) for s in states])
+        for r, s in zip(robots, take_states(lock, robots, n)):
+            r.set_state(s.q, s.eta, s.eta_dot, s.u, s.load, n)   # each robot's state evaluated once
+        us = ctrl(n * st.h, [(r.data, r.eta_dot, r.load) for r in robots])
         if 0.0 < p["corrupt_from"] <= n * st.h:   # fault injection (testing): NaN efforts from then on
             us = [np.full_like(u, np.nan) for u in us]
         for pub, u in zip(efforts, us):
@@ -102,7 +103,9 @@ def _resume(lock, ctrl, robots, st) -> int:
     states = [RobotState.from_vector(b[n0], r.q.size, r.mm.n_eta, r.u.size) for b, r in zip(boxes, robots)]
     s_r = ResumedCarry.arc_length_at(ctrl.task, np.mean([rear_axle_point(rc, s.q) for rc, s in
                                                          zip(ctrl.robots, states)], axis=0))
-    p_o, R_o = ctrl.object_pose([(s.q, s.eta) for s in states])
+    for r, s in zip(robots, states):
+        r.set_state(s.q, s.eta)
+    p_o, R_o = ctrl.object_pose([r.data for r in robots])
     ctrl.task = ResumedCarry(ctrl.task, n0 * st.h, s_r, p_o, R_o)
     lock.node.get_logger().info(f"resuming at step {n0} (t = {n0 * st.h:.3f} s) from arc length {s_r:.3f} m")
     return n0

@@ -133,7 +133,7 @@ def main(args=None) -> None:
             else:
                 r.u = u
         if brake is not None and n % st.control_every == 0:
-            r.u = brake(n * st.h, r.q, r.eta, r.load)
+            r.u = brake(n * st.h, r.data, r.load)
             if controller_back():   # a (restarted) controller answers: the lock-step resumes next control step
                 brake, fault["resumed_step"] = None, n
                 node.get_logger().info(f"controller back at step {n}: leaving fault mode")

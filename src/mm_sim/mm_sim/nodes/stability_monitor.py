@@ -79,7 +79,7 @@ def main(args=None) -> None:
         if n == 0:
             continue
         for r, s in zip(robots, take_states(lock, robots, n)):
-            r.q, r.eta, r.eta_dot, r.u, r.load, r.n = s.q, s.eta, s.eta_dot, s.u, s.load, n
+            r.set_state(s.q, s.eta, s.eta_dot, s.u, s.load, n)   # evaluated once for the margins
         monitor.update()
         if carry:
             observe_distribution(n - st.control_every)

@@ -189,8 +189,8 @@ def _carry_team(scenario: Scenario, scheme: str, obj, ga, s0, G0, setups, subste
                 control_every: int) -> TeamSimulation:
     """Free (unbraked) bases driven by the centralized augmented-object controller along the task's path."""
     from mm_controller.team_control import CarryController, DistributionSettings, RobotTaskFrame
-    from mm_dynamics.dynamics import actuator_names
-    from mm_dynamics.dynamics import ee_motion
+    from mm_dynamics.dynamics import actuator_names, ee_motion
+    from mm_dynamics.state import evaluated
     from mm_object_fem.grasp import condensed_at_grasps
 
     task = scenario.task
@@ -203,7 +203,7 @@ def _carry_team(scenario: Scenario, scheme: str, obj, ga, s0, G0, setups, subste
         fixed = [w for w in e.spec.wheels if w.kind == "fixed"]
         steered = [w for w in e.spec.wheels if w.kind == "steered"]
         ax = float(np.mean([w.position[0] for w in fixed]))
-        ee = ee_motion(mm, q, eta)
+        ee = ee_motion(mm, evaluated(mm, q, eta))
         wheelbase = float(np.mean([w.position[0] for w in steered])) - ax if steered else 0.0
         frames.append((e, mm, q, ax, wheelbase, ee))
     RF0T = rpy_matrix((0.0, 0.0, F0[2])).T

@@ -37,7 +37,7 @@ class TeamSimulation:
             raise ValueError(f"coupling scheme must be one of {SCHEMES}, got {scheme!r}")
         self.robots, self.object, self.scheme = robots, obj, scheme
         self.tol, self.max_iter = tol, max_iter
-        self.controller = controller  # team controller: (t, [(q, η, η̇, W)]) -> [u], at the robots' control rate
+        self.controller = controller  # team controller: (t, [(data, η̇, W)]) -> [u], at the robots' control rate
         self.task = None              # the controller's task (desired object motion), when there is one
         self.n = 0
         self.interface_iterations = 0
@@ -48,7 +48,7 @@ class TeamSimulation:
 
     def step(self) -> None:
         if self.controller is not None and self.n % self.robots[0].control_every == 0:
-            states = [(r.q, r.eta, r.eta_dot, r.load) for r in self.robots]
+            states = [(r.data, r.eta_dot, r.load) for r in self.robots]   # each state evaluated once
             for r, u in zip(self.robots, self.controller(self.t, states)):
                 r.u = u
         records = [r.exchange() for r in self.robots]

@@ -14,19 +14,23 @@ import numpy as np
 from mm_dynamics.dynamics import (FrameMotion, actuator_names, ee_motion, forward_dynamics, kinetic_energy,
                                   operational_space, potential_energy)
 from mm_dynamics.integrator import rk4_step
+from mm_dynamics.model import MobileManipulator
+from mm_dynamics.state import RobotData, evaluate
 
 from .exchange import RobotExchange
 
 
 @dataclass
 class RobotStep:
-    """Result of integrating one macro step (not yet committed)."""
+    """Result of integrating one macro step (not yet committed); ``data`` is evaluated at (q, η) and stays valid
+    until the robot's next ``integrate``."""
 
     q: np.ndarray
     eta: np.ndarray
     eta_dot: np.ndarray
     work: float
     ee: FrameMotion
+    data: RobotData
 
 
 class RobotSide:
@@ -36,36 +40,58 @@ class RobotSide:
     ----------
     name : ROS namespace (``mm1``); grasp : object region held.
     mm : MobileManipulator; q, eta : initial state (seed coordinates, reduced speeds).
-    controller : callable (t, q, η) -> u, sampled every ``control_every`` macro steps and held; None when a
+    controller : callable (t, data) -> u, sampled every ``control_every`` macro steps and held; None when a
         team controller sets ``u`` (TeamSimulation).
     free : slice of η that moves (braked platform: the arm speeds).
     macro_step [s], substeps : RK4 steps per macro step.
+
+    ``data`` is the robot's state evaluated once (full level): the exchange, the team controller and the
+    stability margins of this step all read it, and the step's first RK4 stage starts from it.
     """
 
-    def __init__(self, name: str, grasp: str, mm, q: np.ndarray, eta: np.ndarray, controller, free: slice | None,
-                 macro_step: float, substeps: int, control_every: int = 1) -> None:
+    def __init__(self, name: str, grasp: str, mm: MobileManipulator, q: np.ndarray, eta: np.ndarray, controller,
+                 free: slice | None, macro_step: float, substeps: int, control_every: int = 1) -> None:
         self.name, self.grasp, self.mm = name, grasp, mm
-        self.q, self.eta = np.array(q, float), np.array(eta, float)
+        self.data, self._stage, self._next = RobotData(mm), RobotData(mm), RobotData(mm)
         self.eta_dot = np.zeros(mm.n_eta)
         self.controller, self.free = controller, free
         self.h, self.substeps, self.control_every = macro_step, substeps, control_every
         self.n = 0
         self.work = 0.0            # actuator work since the start [J]
-        self.u = controller(0.0, self.q, self.eta) if controller is not None else np.zeros(len(actuator_names(mm)))
         self.load = np.zeros(6)    # wrench of the object on the end effector over the last step
+        self.set_state(q, eta)
+        self.u = controller(0.0, self.data) if controller is not None else np.zeros(len(actuator_names(mm)))
 
     @property
     def t(self) -> float:
         return self.n * self.h
 
+    @property
+    def q(self) -> np.ndarray:
+        return self.data.q
+
+    @property
+    def eta(self) -> np.ndarray:
+        return self.data.eta
+
+    def set_state(self, q: np.ndarray, eta: np.ndarray, eta_dot: np.ndarray | None = None,
+                  u: np.ndarray | None = None, load: np.ndarray | None = None, n: int | None = None) -> None:
+        """Place the robot at (q, η) (evaluated once) and optionally set η̇, u, the load and the step number."""
+        evaluate(self.mm, self.data, q, eta)
+        for name, value in (("eta_dot", eta_dot), ("u", u), ("load", load)):
+            if value is not None:
+                setattr(self, name, np.array(value, float))
+        if n is not None:
+            self.n = n
+
     def exchange(self) -> RobotExchange:
         """Sample the controller if due and report the operational-space model at t_n."""
         mm = self.mm
         if self.controller is not None and self.n % self.control_every == 0:
-            self.u = self.controller(self.t, self.q, self.eta)
-        osp = operational_space(mm, self.q, self.eta, self.free)
+            self.u = self.controller(self.t, self.data)
+        osp = operational_space(mm, self.data, self.free)
         force = osp.actuator_force(mm, self.u) - osp.mu - osp.nu
-        ee = ee_motion(mm, self.q, self.eta, self.eta_dot)
+        ee = ee_motion(mm, self.data, self.eta_dot)
         return RobotExchange(self.n, ee.p, ee.R, ee.v, ee.w, ee.a, ee.al, osp.Lambda, force)
 
     def integrate(self, wrench: np.ndarray) -> RobotStep:
@@ -73,16 +99,21 @@ class RobotSide:
         mm, u = self.mm, self.u
         h = self.h / self.substeps
         q, eta, work = self.q, self.eta, 0.0
-        inputs = lambda t, q_, e_: u  # noqa: E731 — zero-order hold of the control
-        load = lambda t, q_, e_: wrench  # noqa: E731
+        inputs = lambda t, d: u  # noqa: E731 — zero-order hold of the control
+        load = lambda t, d: wrench  # noqa: E731
         for i in range(self.substeps):
-            q, eta, dw = rk4_step(mm, self.t + i * h, q, eta, h, inputs, load, self.free)
+            q, eta, dw = rk4_step(mm, self._stage, self.t + i * h, q, eta, h, inputs, load, self.free,
+                                  start=self.data if i == 0 else None)
             work += dw
-        _, ed = forward_dynamics(mm, q, eta, u, wrench, self.free)
-        return RobotStep(q, eta, ed, work, ee_motion(mm, q, eta, ed))
+        end = evaluate(mm, self._next, q, eta)
+        _, ed = forward_dynamics(mm, end, u, wrench, self.free)
+        return RobotStep(end.q, end.eta, ed, work, ee_motion(mm, end, ed), end)
 
     def commit(self, step: RobotStep, wrench: np.ndarray) -> None:
-        self.q, self.eta, self.eta_dot = step.q, step.eta, step.eta_dot
+        if step.data is not self._next:
+            raise ValueError("commit: the step is not this robot's last integration")
+        self.data, self._next = self._next, self.data
+        self.eta_dot = step.eta_dot
         self.work += step.work
         self.load = np.array(wrench, float)
         self.n += 1
@@ -94,4 +125,4 @@ class RobotSide:
 
     def energy(self) -> float:
         """Kinetic + gravitational potential energy [J]."""
-        return kinetic_energy(self.mm, self.q, self.eta) + potential_energy(self.mm, self.q)
+        return kinetic_energy(self.mm, self.data) + potential_energy(self.mm, self.data)

@@ -1,0 +1,61 @@
+"""The compiled kernels: a fresh process loads every one from the venv's numba cache (none compiles), and they
+are deterministic (identical inputs, identical bits, in another process)."""
+
+from __future__ import annotations
+
+import json
+import os
+import subprocess
+import sys
+
+from conftest import ROOT
+
+REPORT = """
+import json, sys, numba
+import mm_dynamics.kernels as dk
+import mm_controller.kernels as ck
+print(json.dumps({"dir": numba.config.CACHE_DIR, "prefix": sys.prefix,
+                  "kernels": dk.cache_report() + dk.cache_report(ck.KERNELS)}))
+"""
+
+
+def _fresh_report() -> dict:
+    env = {k: v for k, v in os.environ.items() if k != "NUMBA_CACHE_DIR"}
+    out = subprocess.run([sys.executable, "-c", REPORT], env=env, cwd=ROOT, capture_output=True, text=True,
+                         timeout=300, check=True)
+    return json.loads(out.stdout.strip().splitlines()[-1])
+
+
+def test_a_fresh_process_loads_every_kernel_from_the_venv_cache():
+    _fresh_report()                      # a kernel source newer than the cache recompiles here, once
+    rep = _fresh_report()
+    assert rep["dir"] == os.path.join(rep["prefix"], "var", "numba-cache")
+    assert len(rep["kernels"]) >= 10
+    for name, hits, misses in rep["kernels"]:
+        assert hits >= 1 and misses == 0, f"{name}: {hits} cache hits, {misses} misses (compiled in this process)"
+
+
+STATE = """
+import numpy as np
+from mm_dynamics.config import load_robot_spec
+from mm_dynamics.dynamics import actuator_names, forward_dynamics, operational_space, wheel_ground_reactions
+from mm_dynamics.model import build_mobile_manipulator
+from mm_dynamics.state import evaluated
+mm = build_mobile_manipulator(load_robot_spec("config/robots/field_carrier_ackermann.yaml"))
+rng = np.random.default_rng(5)
+out = []
+for _ in range(20):
+    q, eta = rng.normal(0, 0.5, mm.n_seed), rng.normal(0, 0.5, mm.n_eta)
+    u, W, ed = rng.normal(0, 5, len(actuator_names(mm))), rng.normal(0, 20, 6), rng.normal(0, 1, mm.n_eta)
+    d = evaluated(mm, q, eta)
+    osp = operational_space(mm, d)
+    gr = wheel_ground_reactions(mm, d, ed, u, W)
+    out += [d.S, d.sdot_eta, d.q_pin, forward_dynamics(mm, d, u, W)[1], osp.Lambda, osp.mu, gr.normal, gr.lateral]
+print(np.concatenate([np.ravel(x) for x in out]).tobytes().hex())
+"""
+
+
+def test_kernels_give_identical_bits_in_two_processes():
+    runs = [subprocess.run([sys.executable, "-c", STATE], cwd=ROOT, capture_output=True, text=True, timeout=300,
+                           check=True).stdout.strip() for _ in range(2)]
+    assert runs[0] and runs[0] == runs[1]
