@@ -31,20 +31,18 @@ from dataclasses import dataclass, field
 import numpy as np
 import daqp
 
-from .kernels import robot_rows_kernel
+from .kernels import robot_rows_kernel, row_violation_kernel
 
 
 def object_wrench_map(grasp_points: np.ndarray, center: np.ndarray) -> np.ndarray:
     """A (6, 6m): grasp wrenches → the net wrench on the object at ``center``."""
     m = len(grasp_points)
-    A = np.zeros((6, m, 6))
-    A[[0, 1, 2], :, [0, 1, 2]] = 1.0
-    A[[3, 4, 5], :, [3, 4, 5]] = 1.0
-    r = np.asarray(grasp_points, float) - center             # the moment rows: [r]× per grasp
-    A[3, :, 1], A[3, :, 2] = -r[:, 2], r[:, 1]
-    A[4, :, 0], A[4, :, 2] = r[:, 2], -r[:, 0]
-    A[5, :, 0], A[5, :, 1] = -r[:, 1], r[:, 0]
-    return A.reshape(6, 6 * m)
+    A = np.tile(np.eye(6), m)                                # force and moment pass through: [I 0; · I]
+    r = np.asarray(grasp_points, float) - center             # the moment of the force: [r]× per grasp
+    A[3, 1::6], A[3, 2::6] = -r[:, 2], r[:, 1]
+    A[4, 0::6], A[4, 2::6] = r[:, 2], -r[:, 0]
+    A[5, 0::6], A[5, 1::6] = -r[:, 1], r[:, 0]
+    return A
 
 
 @dataclass
@@ -97,10 +95,17 @@ class Distribution:
 def constraint_violation(C: np.ndarray, u: np.ndarray, x: np.ndarray) -> np.ndarray:
     """Scaled violation of every row of C x ≤ u at x: (C_i x − u_i) / max(1, |u_i|, Σ_j |C_ij x_j|) (≤ 0 where
     the row holds) — a solver-independent measure of what a returned solution breaks, in units of the row's
-    own magnitude."""
-    if not len(u):
-        return np.zeros(0)
-    return (C @ x - u) / np.maximum(1.0, np.maximum(np.abs(u), np.abs(C) @ np.abs(x)))
+    own magnitude (``kernels.row_violation_kernel``)."""
+    return _row_stats(C, u, x, np.zeros(len(u), dtype=np.int64), 1, 0.0)[0]
+
+
+def _row_stats(C, u, x, tag, n_groups: int, active_tol: float):
+    """(violation per row, largest per group, any row active per group, group has rows) at x."""
+    viol, worst = np.empty(len(u)), np.full(n_groups, -np.inf)
+    active, present = np.zeros(n_groups, dtype=bool), np.zeros(n_groups, dtype=bool)
+    row_violation_kernel(np.ascontiguousarray(C, dtype=float), np.ascontiguousarray(u, dtype=float),
+                         np.ascontiguousarray(x, dtype=float), tag, float(active_tol), viol, worst, active, present)
+    return viol, worst, active, present
 
 
 def least_violation(H, g, C, u, x: np.ndarray) -> np.ndarray:
@@ -196,21 +201,13 @@ def distribute(A: np.ndarray, W_req: np.ndarray, G_nom: np.ndarray, robots: list
         u[row:] = 1.0 - stress.vm / stress.limit + A_u @ stress.G_now
         tag[row:] = GROUPS.index("stress")
     G, status = _solve(H, g, C, u)
-    viol = constraint_violation(C, u, G)
-    least = bool(m) and viol.max() > VIOLATION_TOL
+    n_g = len(GROUPS)
+    stats = _row_stats(C, u, G, tag, n_g, 1e-6 * max(1.0, abs(G).max()))
+    least = bool(m) and stats[0].max() > VIOLATION_TOL
     if least:   # no solution within the constraints: command the one that breaks them least
         G = least_violation(H, g, C, u, G)
-        viol = constraint_violation(C, u, G)
-    active = {grp: False for grp in GROUPS}
-    violation = {grp: 0.0 for grp in GROUPS}
-    if m:   # per group (the rows' tags): any row active, the largest violation
-        slack_active = (u - C @ G) < 1e-6 * max(1.0, abs(G).max())
-        n_g = len(GROUPS)
-        present = np.bincount(tag, minlength=n_g) > 0
-        any_active = np.bincount(tag, weights=slack_active, minlength=n_g) > 0
-        worst = np.full(n_g, -np.inf)
-        np.maximum.at(worst, tag, viol)
-        for i in np.flatnonzero(present):
-            active[GROUPS[i]] = bool(any_active[i])
-            violation[GROUPS[i]] = max(0.0, float(worst[i]))
+        stats = _row_stats(C, u, G, tag, n_g, 1e-6 * max(1.0, abs(G).max()))
+    _, worst, any_active, present = stats     # per group: any row active, the largest violation
+    active = {grp: bool(any_active[i]) for i, grp in enumerate(GROUPS)}
+    violation = {grp: max(0.0, float(worst[i])) if present[i] else 0.0 for i, grp in enumerate(GROUPS)}
     return Distribution(G, status, float(np.linalg.norm(A @ G - W_req)), active, violation, least)

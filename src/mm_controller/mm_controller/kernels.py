@@ -151,7 +151,34 @@ def robot_rows_kernel(k, D, normal, n_floor, T, tang, friction, u0, U, u_max, W0
     return row
 
 
-KERNELS = (support_polygon_kernel, force_angle_kernel, polygon_margin_kernel, robot_rows_kernel)
+@numba.njit(numba.float64(_f8_2, _f8_1, _f8_1, _i8_1, numba.float64, _f8_1, _f8_1, numba.boolean[::1],
+                          numba.boolean[::1]), **_OPTS)
+def row_violation_kernel(C, u, x, tag, active_tol, viol, worst, active, present):
+    """Scaled violation of every row of C x ≤ u at x, (C_i x − u_i) / max(1, |u_i|, Σ_j |C_ij x_j|) into ``viol``
+    (≤ 0 where the row holds); per row group (``tag``): the largest into ``worst`` (start it at −inf), whether a
+    row is active (slack u_i − C_i x < active_tol) into ``active`` and whether the group has rows into
+    ``present``.  Returns the largest violation (−inf without rows)."""
+    best = -math.inf
+    for i in range(C.shape[0]):
+        cx = 0.0
+        ax = 0.0
+        for j in range(C.shape[1]):
+            cx += C[i, j] * x[j]
+            ax += abs(C[i, j]) * abs(x[j])
+        v = (cx - u[i]) / max(1.0, max(abs(u[i]), ax))
+        viol[i] = v
+        g = tag[i]
+        present[g] = True
+        if v > worst[g]:
+            worst[g] = v
+        if u[i] - cx < active_tol:
+            active[g] = True
+        if v > best:
+            best = v
+    return best
+
+
+KERNELS = (support_polygon_kernel, force_angle_kernel, polygon_margin_kernel, robot_rows_kernel, row_violation_kernel)
 
 
 if __name__ == "__main__":   # make venv: compile (or load) every kernel into the cache

@@ -249,13 +249,17 @@ class CarryController:
 
     def _distribute(self, p_now, G_nom, own, maps, states, t: float, stress: StressLimits | None) -> np.ndarray:
         cfg = self.distribution
-        A = object_wrench_map(p_now, p_now.mean(axis=0))
+        center = p_now.mean(axis=0)
+        A = object_wrench_map(p_now, center)
         if cfg.internal_force:
             # the setpoint ramps in over the initial hold (a step of internal force would jolt the bases)
             f_int = cfg.internal_force * quintic(t / max(self.task.hold, 1e-9))[0]
-            d = p_now - p_now.mean(axis=0)
-            raw = np.concatenate([np.concatenate([f_int * dk / np.linalg.norm(dk), np.zeros(3)]) for dk in d])
-            G_nom = G_nom + raw - pinv_kernel(A) @ (A @ raw)  # internal: no net wrench on the object
+            d = p_now - center
+            raw = np.zeros((len(d), 6))
+            raw[:, :3] = (f_int / np.sqrt((d * d).sum(axis=1)))[:, None] * d
+            raw = raw.ravel()
+            # internal: no net wrench on the object (A has full row rank: A⁺ = Aᵀ(AAᵀ)⁻¹)
+            G_nom = G_nom + raw - A.T @ np.linalg.solve(A @ A.T, A @ raw)
         limits = []
         for k, (r, st) in enumerate(zip(self.robots, states)):
             data, ed = st[0], st[1]

@@ -11,13 +11,13 @@ quintic ramps of duration ``ramp`` up to ``speed`` [m/s] and back to rest.
 
 from __future__ import annotations
 
+import bisect
 import math
 from dataclasses import dataclass
 
 import numpy as np
 import pinocchio as pin
 
-from mm_dynamics.geometry import cross3
 from mm_dynamics.dynamics import FrameMotion
 
 
@@ -71,19 +71,27 @@ class PlanarPath:
         self.x = np.concatenate([[0.0], np.cumsum(cx)])
         self.y = np.concatenate([[0.0], np.cumsum(cy)])
         self.yaw = yaw
+        # plain lists for the per-step lookups (bisect on floats: numpy's per-call cost would dominate)
+        self._s, self._xyz = self.s.tolist(), list(zip(self.x.tolist(), self.y.tolist(), self.yaw.tolist()))
+        self._knots, self._kappas = self.knots.tolist(), self.kappas.tolist()
 
     def curvature(self, s: float) -> tuple[float, float]:
         """(κ(s) [1/m], dκ/ds [1/m²])."""
         s = min(max(s, 0.0), self.length)
-        i = int(np.clip(np.searchsorted(self.knots, s, side="right") - 1, 0, len(self.knots) - 2))
-        ds = self.knots[i + 1] - self.knots[i]
-        slope = 0.0 if ds <= 0 else (self.kappas[i + 1] - self.kappas[i]) / ds
-        return float(self.kappas[i] + slope * (s - self.knots[i])), float(slope)
+        knots, kappas = self._knots, self._kappas
+        i = min(max(bisect.bisect_right(knots, s) - 1, 0), len(knots) - 2)
+        ds = knots[i + 1] - knots[i]
+        slope = 0.0 if ds <= 0 else (kappas[i + 1] - kappas[i]) / ds
+        return kappas[i] + slope * (s - knots[i]), slope
 
     def pose(self, s: float) -> tuple[float, float, float]:
+        """(x, y, yaw) at arc length s [m, m, rad], linear between the integration grid's points."""
         s = min(max(s, 0.0), self.length)
-        return (float(np.interp(s, self.s, self.x)), float(np.interp(s, self.s, self.y)),
-                float(np.interp(s, self.s, self.yaw)))
+        grid = self._s
+        i = min(bisect.bisect_right(grid, s) - 1, len(grid) - 2)
+        (x0, y0, a0), (x1, y1, a1) = self._xyz[i], self._xyz[i + 1]
+        f = (s - grid[i]) / (grid[i + 1] - grid[i])
+        return x0 + f * (x1 - x0), y0 + f * (y1 - y0), a0 + f * (a1 - a0)
 
 
 def _rz(yaw: float) -> np.ndarray:
@@ -120,6 +128,7 @@ class CarryTask:
         self.t_carry = hold + lift_time
         self.t_down = self.t_carry + self.carry_time
         self.end_time = self.t_down + lift_time
+        self._R_obj = _rz(formation0[2]).T @ self.R_o0     # the object's orientation in F
 
     def phase(self, t: float) -> str:
         """Where the task stands at t [s]: ``hold``, ``lift``, ``drive, s of L m along the path``,
@@ -166,25 +175,29 @@ class CarryTask:
         x, y, yaw = self.path.pose(s)
         k, dk = self.path.curvature(s)
         x0, y0, yaw0 = self.F0
-        R0 = _rz(yaw0)
-        yaw_w = yaw0 + yaw
-        t_hat = np.array([math.cos(yaw_w), math.sin(yaw_w), 0.0])
-        n_hat = np.array([-t_hat[1], t_hat[0], 0.0])
-        p = np.array([x0, y0, 0.0]) + R0 @ np.array([x, y, 0.0])
-        w = np.array([0.0, 0.0, sd * k])
-        al = np.array([0.0, 0.0, sdd * k + sd * sd * dk])
-        return FrameMotion(p, _rz(yaw_w), sd * t_hat, w, sdd * t_hat + sd * sd * k * n_hat, al), sd, k
+        c0, s0 = math.cos(yaw0), math.sin(yaw0)
+        ct, st = math.cos(yaw0 + yaw), math.sin(yaw0 + yaw)      # t̂ = (ct, st, 0), n̂ = (−st, ct, 0)
+        ac = sd * sd * k                                         # centripetal acceleration
+        return FrameMotion(np.array([x0 + c0 * x - s0 * y, y0 + s0 * x + c0 * y, 0.0]),
+                           np.array([[ct, -st, 0.0], [st, ct, 0.0], [0.0, 0.0, 1.0]]),
+                           np.array([sd * ct, sd * st, 0.0]), np.array([0.0, 0.0, sd * k]),
+                           np.array([sdd * ct - ac * st, sdd * st + ac * ct, 0.0]),
+                           np.array([0.0, 0.0, sdd * k + sd * sd * dk])), sd, k
 
     def object_motion(self, t: float, F: FrameMotion | None = None) -> FrameMotion:
         """Desired motion of the object frame: rigid on F, raised by the lift profile (``F``: the formation's
         motion at t when the caller has it)."""
         F = self.formation(t)[0] if F is None else F
         z, zd, zdd = self.height(t)
-        r = F.R @ self.r_FO
-        ez = np.array([0.0, 0.0, 1.0])
-        wxr = cross3(F.w, r)
-        return FrameMotion(F.p + r + z * ez, F.R @ _rz(self.F0[2]).T @ self.R_o0, F.v + wxr + zd * ez, F.w,
-                      F.a + cross3(F.al, r) + cross3(F.w, wxr) + zdd * ez, F.al)
+        ct, st = float(F.R[0, 0]), float(F.R[1, 0])              # F turns about the vertical only
+        rx, ry, rz = self.r_FO.tolist()
+        r0, r1 = ct * rx - st * ry, st * rx + ct * ry            # r = R_F r_FO
+        wz, alz = float(F.w[2]), float(F.al[2])
+        p, v, a = F.p.tolist(), F.v.tolist(), F.a.tolist()
+        return FrameMotion(np.array([p[0] + r0, p[1] + r1, p[2] + rz + z]), F.R @ self._R_obj,
+                           np.array([v[0] - wz * r1, v[1] + wz * r0, v[2] + zd]), F.w,
+                           np.array([a[0] - alz * r1 - wz * wz * r0, a[1] + alz * r0 - wz * wz * r1, a[2] + zdd]),
+                           F.al)
 
 
 class ResumedCarry(CarryTask):

@@ -812,30 +812,32 @@ class CorotationalBeams:
         the co-rotated deformation and invariant under rigid motion; ``von_mises_of`` turns them into stress."""
         return self.section_forces(x, R).reshape(self.n_elements, 8)
 
+    def _end_stresses(self, sf: np.ndarray):
+        """(σ_max, τ_max, von Mises) of both end sections from measures (…, 2, 4) (see von_mises)."""
+        sig = self.section.max_normal_stress(sf[..., 0], sf[..., 2], sf[..., 3])
+        tau = np.abs(sf[..., 1]) * self._tau_per_T
+        return sig, tau, np.sqrt(sig ** 2 + 3.0 * tau ** 2)
+
     def von_mises_of(self, measures: np.ndarray) -> np.ndarray:
         """(…,) maximum von Mises stress [Pa] of the elements from their stress measures (…, 8) (see von_mises)."""
         sf = np.asarray(measures).reshape(*np.shape(measures)[:-1], 2, 4)
-        sig = self.section.max_normal_stress(sf[..., 0], sf[..., 2], sf[..., 3])
-        tau = np.abs(sf[..., 1]) * self._tau_per_T
-        return np.sqrt(sig ** 2 + 3.0 * tau ** 2).max(axis=-1)
+        return self._end_stresses(sf)[2].max(axis=-1)
 
     def von_mises_gradient(self, measures: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """(vm (E,), ∂vm/∂measures (E, 8)) in closed form: at the end section with the larger stress,
-        ∂vm = (σ ∂σ + 3 τ ∂τ)/vm with ∂τ/∂T = sign(T) τ/T (zero gradient where vm = 0)."""
+        """(vm (E,), ∂vm/∂measures (E, 8)) in closed form: at the end section with the larger stress (the first
+        on a tie, as max() counts it), ∂vm = (σ ∂σ + 3 τ ∂τ)/vm with ∂τ/∂T = sign(T) τ/T; zero elsewhere and
+        where vm = 0."""
         sf = np.asarray(measures).reshape(-1, 2, 4)
         N, T, My, Mz = sf[..., 0], sf[..., 1], sf[..., 2], sf[..., 3]
-        sig = self.section.max_normal_stress(N, My, Mz)
-        tau = np.abs(T) * self._tau_per_T
-        vm_ends = np.sqrt(sig ** 2 + 3.0 * tau ** 2)
-        end = np.argmax(vm_ends, axis=1)                 # the first end on a tie, as max() counts it
-        rows = np.arange(len(sf))
-        vm = vm_ends[rows, end]
-        inv = np.divide(1.0, vm, out=np.zeros_like(vm), where=vm > 0.0)
-        dN, dMy, dMz = self.section.max_normal_stress_gradient(N[rows, end], My[rows, end], Mz[rows, end])
-        s_, t_ = sig[rows, end] * inv, tau[rows, end] * inv
-        grad = np.zeros_like(sf)
-        grad[rows, end, 0] = s_ * dN
-        grad[rows, end, 1] = 3.0 * t_ * np.sign(T[rows, end]) * self._tau_per_T
-        grad[rows, end, 2] = s_ * dMy
-        grad[rows, end, 3] = s_ * dMz
-        return vm, grad.reshape(len(sf), 8)
+        sig, tau, vm_ends = self._end_stresses(sf)                           # (E, 2) each
+        first = vm_ends[:, 0] >= vm_ends[:, 1]
+        pick = np.stack([first, ~first], axis=1) & (vm_ends > 0.0)
+        inv = np.divide(1.0, vm_ends, out=np.zeros_like(vm_ends), where=pick)
+        dN, dMy, dMz = self.section.max_normal_stress_gradient(N, My, Mz)
+        s_ = sig * inv
+        grad = np.empty_like(sf)
+        grad[..., 0] = s_ * dN
+        grad[..., 1] = (3.0 * self._tau_per_T) * tau * inv * np.sign(T)
+        grad[..., 2] = s_ * dMy
+        grad[..., 3] = s_ * dMz
+        return np.where(first, vm_ends[:, 0], vm_ends[:, 1]), grad.reshape(len(sf), 8)
