@@ -14,8 +14,9 @@ REPORT = """
 import json, sys, numba
 import mm_dynamics.kernels as dk
 import mm_controller.kernels as ck
+import mm_object_fem.kernels as ok
 print(json.dumps({"dir": numba.config.CACHE_DIR, "prefix": sys.prefix,
-                  "kernels": dk.cache_report() + dk.cache_report(ck.KERNELS)}))
+                  "kernels": dk.cache_report() + dk.cache_report(ok.KERNELS) + dk.cache_report(ck.KERNELS)}))
 """
 
 

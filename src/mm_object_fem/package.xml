@@ -8,6 +8,7 @@
   <license>Apache-2.0</license>
   <exec_depend>python3-meshio-pip</exec_depend>
   <exec_depend>mm_dynamics</exec_depend>
+  <exec_depend>python3-numba</exec_depend>
   <exec_depend>python3-numpy</exec_depend>
   <exec_depend>pinocchio</exec_depend>
   <exec_depend>python3-scipy</exec_depend>

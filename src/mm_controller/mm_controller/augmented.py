@@ -71,13 +71,13 @@ def augmented_object_model(M0: np.ndarray, C0: np.ndarray, K0: np.ndarray,
     Ro = object_rotation(R, R_ref) if R_o is None else R_o
     Rbar = block_rotation(Ro, 2 * m)
     t_o = p.mean(axis=0) - Ro @ p_ref.mean(axis=0)
-    dP = np.zeros(6 * m)
+    dP = np.empty((m, 2, 3))
+    dP[:, 0] = (p - t_o) @ Ro - p_ref                          # R_oᵀ (p_k − t_o) − p_k,ref
     for k in range(m):
-        dP[6 * k:6 * k + 3] = Ro.T @ (p[k] - t_o) - p_ref[k]
-        dP[6 * k + 3:6 * k + 6] = pin.log3(Ro.T @ R[k] @ R_ref[k].T)
+        dP[k, 1] = pin.log3(Ro.T @ R[k] @ R_ref[k].T)
     Lam = Rbar @ M0 @ Rbar.T
     mu = Rbar @ (C0 @ (Rbar.T @ Pdot))
-    nu = Rbar @ (K0 @ dP)
+    nu = Rbar @ (K0 @ dP.ravel())
     F = np.zeros(6 * m) if F_i is None else np.array(F_i, float)
     for k, (Lk, muk, nuk, Fk) in enumerate(robots):
         s = slice(6 * k, 6 * k + 6)

@@ -93,6 +93,25 @@ def polygon_margin_kernel(polygon_xy, px, py):
     return d
 
 
+@numba.njit(numba.void(_f8_2, _f8_1, _f8_1, _f8_1, _f8_1), **_OPTS)
+def tipover_measures_kernel(points, p_c, f_r, n_r, out):
+    """The tip-over measures of one robot in one call: out = [force-angle measure α [N rad], ZMP x, ZMP y [m],
+    ZMP margin [m]] from the contact points (any order; their support polygon is taken here), the mass center
+    p_c and the net non-ground force f_r and moment n_r at p_c (``stability.stability_margins``)."""
+    order = support_polygon_kernel(points)
+    pts = np.empty((order.shape[0], 3))
+    xy = np.empty((order.shape[0], 2))
+    for i in range(order.shape[0]):
+        for c in range(3):
+            pts[i, c] = points[order[i], c]
+        xy[i, 0], xy[i, 1] = pts[i, 0], pts[i, 1]
+    out[0] = force_angle_kernel(pts, p_c, f_r, n_r, np.empty(order.shape[0]))
+    fz = f_r[2]                        # the ZMP on z = 0: no horizontal moment of (f_r, n_r at p_c) about it
+    out[1] = p_c[0] - (n_r[1] + p_c[2] * f_r[0]) / fz
+    out[2] = p_c[1] - (p_c[2] * f_r[1] - n_r[0]) / fz
+    out[3] = polygon_margin_kernel(xy, out[1], out[2])
+
+
 @numba.njit(numba.int64(numba.int64, _f8_2, _f8_1, _f8_1, _f8_2, _f8_1, numba.float64, _f8_1, _f8_2, _f8_1, _f8_1,
                         numba.boolean, numba.boolean, numba.float64, numba.boolean, _f8_2, _f8_1, _i8_1,
                         numba.int64), **_OPTS)
@@ -178,7 +197,7 @@ def row_violation_kernel(C, u, x, tag, active_tol, viol, worst, active, present)
     return best
 
 
-KERNELS = (support_polygon_kernel, force_angle_kernel, polygon_margin_kernel, robot_rows_kernel, row_violation_kernel)
+KERNELS = (support_polygon_kernel, force_angle_kernel, polygon_margin_kernel, tipover_measures_kernel, robot_rows_kernel, row_violation_kernel)
 
 
 if __name__ == "__main__":   # make venv: compile (or load) every kernel into the cache

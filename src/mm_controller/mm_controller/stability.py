@@ -30,7 +30,7 @@ from mm_dynamics.dynamics import GroundReactions, wheel_ground_reactions
 from mm_dynamics.model import MobileManipulator
 from mm_dynamics.state import RobotData
 
-from .kernels import force_angle_kernel, polygon_margin_kernel, support_polygon_kernel
+from .kernels import force_angle_kernel, polygon_margin_kernel, support_polygon_kernel, tipover_measures_kernel
 
 
 OK, WARN, ERROR = 0, 1, 2
@@ -55,13 +55,6 @@ def force_angle_measure(contacts: np.ndarray, p_c: np.ndarray, f_r: np.ndarray, 
     alpha = force_angle_kernel(np.ascontiguousarray(contacts, dtype=float), np.ascontiguousarray(p_c, dtype=float),
                                np.ascontiguousarray(f_r, dtype=float), np.ascontiguousarray(n_r, dtype=float), theta)
     return alpha, theta
-
-
-def zero_moment_point(p_c: np.ndarray, f_r: np.ndarray, n_r: np.ndarray) -> np.ndarray:
-    """Point of the ground plane z = 0 about which (f_r, n_r at p_c) has no horizontal moment [m]."""
-    fz = f_r[2]
-    return np.array([p_c[0] - (n_r[1] + p_c[2] * f_r[0]) / fz,
-                     p_c[1] - (p_c[2] * f_r[1] - n_r[0]) / fz, 0.0])
 
 
 def polygon_margin(polygon_xy: np.ndarray, p_xy: np.ndarray) -> float:
@@ -120,10 +113,9 @@ def stability_margins(mm: MobileManipulator, data: RobotData, eta_dot: np.ndarra
     c = gr.com  # f_r, n_r from the momentum rate the ground reactions were solved with (same quantities)
     f_r = mm.mass * mm.model.gravity.linear + W[:3] - gr.momentum_rate[:3]
     n_r = W[3:] + cross3(gr.ee_point - c, W[:3]) - gr.momentum_rate[3:]
-    pts = gr.contact_points[support_polygon_kernel(gr.contact_points)]
-    alpha = force_angle_kernel(pts, c, f_r, n_r, np.empty(len(pts)))
-    z = zero_moment_point(c, f_r, n_r)
-    zm = polygon_margin_kernel(np.ascontiguousarray(pts[:, :2]), z[0], z[1])
+    meas = np.empty(4)
+    tipover_measures_kernel(gr.contact_points, c, f_r, n_r, meas)
+    alpha, z, zm = float(meas[0]), np.array([meas[1], meas[2], 0.0]), float(meas[3])
     n_min = np.zeros_like(normal) if static is None else thresholds.n_min_fraction * static.normal
     rep = StabilityReport(normal, tang, fu, float(normal.min()), float((normal - n_min).min()), alpha, z, zm)
     names = [w.spec.name for w in mm.wheels]

@@ -63,7 +63,10 @@ import scipy.sparse as sp
 
 from mm_dynamics.geometry import cross_rows
 
+from ..kernels import SECTION_RECTANGLE, SECTION_ROUND, beam_von_mises_kernel
 from .base import InternalForces
+
+_NO_GRADIENT = np.zeros((0, 8))
 
 __all__ = ["RectangularSection", "CircularSection", "TubeSection", "CorotationalBeams"]
 
@@ -150,16 +153,11 @@ class RectangularSection:
         """Cowper (1966) shear coefficient κ = 10(1+ν)/(12+11ν) (same for both planes)."""
         return 10.0 * (1.0 + poisson) / (12.0 + 11.0 * poisson)
 
-    def max_normal_stress(self, N, My, Mz):
-        """Peak |σ| [Pa] over the four corners (±c_y, ±c_z): |N|/A + |M_y| c_z/I_y + |M_z| c_y/I_z
-        (exact for linear beam theory: one corner always has all three terms of the same sign)."""
-        return (np.abs(N) / self.area + np.abs(My) * self.c_z / self.Iy
-                + np.abs(Mz) * self.c_y / self.Iz)
-
-    def max_normal_stress_gradient(self, N, My, Mz):
-        """(∂σ/∂N, ∂σ/∂M_y, ∂σ/∂M_z) of :meth:`max_normal_stress` [1/m², 1/m³] (sign(·) at the kinks,
-        0 at a zero resultant: the central difference there)."""
-        return np.sign(N) / self.area, np.sign(My) * (self.c_z / self.Iy), np.sign(Mz) * (self.c_y / self.Iz)
+    def stress_kernel_params(self) -> tuple[int, float, float, float]:
+        """(kind, 1/A, c_y/I_z, c_z/I_y) for ``kernels.beam_von_mises_kernel``: the peak |σ| over the four
+        corners (±c_y, ±c_z) is |N|/A + |M_y| c_z/I_y + |M_z| c_y/I_z (exact for linear beam theory: one corner
+        always has all three terms of the same sign)."""
+        return SECTION_RECTANGLE, 1.0 / self.area, self.c_y / self.Iz, self.c_z / self.Iy
 
 
 @dataclass(frozen=True)
@@ -215,15 +213,10 @@ class TubeSection:
         return (6.0 * (1.0 + poisson) * (1.0 + m2) ** 2
                 / ((7.0 + 6.0 * poisson) * (1.0 + m2) ** 2 + (20.0 + 12.0 * poisson) * m2))
 
-    def max_normal_stress(self, N, My, Mz):
-        """Peak |σ| [Pa] on the outer perimeter: |N|/A + r_o sqrt(M_y² + M_z²)/I (exact)."""
-        return np.abs(N) / self.area + self.outer * np.hypot(My, Mz) / self.Iy
-
-    def max_normal_stress_gradient(self, N, My, Mz):
-        """(∂σ/∂N, ∂σ/∂M_y, ∂σ/∂M_z) of :meth:`max_normal_stress` [1/m², 1/m³] (0 at a zero resultant)."""
-        M = np.hypot(My, Mz)
-        scale = np.divide(self.outer / self.Iy, M, out=np.zeros_like(M), where=M > 0.0)
-        return np.sign(N) / self.area, My * scale, Mz * scale
+    def stress_kernel_params(self) -> tuple[int, float, float, float]:
+        """(kind, 1/A, r_o/I, r_o/I) for ``kernels.beam_von_mises_kernel``: the peak |σ| on the outer perimeter
+        is |N|/A + r_o sqrt(M_y² + M_z²)/I (exact)."""
+        return SECTION_ROUND, 1.0 / self.area, self.outer / self.Iy, self.outer / self.Iy
 
 
 class CircularSection(TubeSection):
@@ -378,7 +371,7 @@ class CorotationalBeams:
                 raise ValueError(f"{name}: must be > 0 (got {val!r})")
         if not np.isfinite(poisson) or not (-1.0 < poisson < 0.5):
             raise ValueError(f"poisson: must satisfy -1 < nu < 0.5 (got {poisson!r})")
-        for attr in ("area", "Iy", "Iz", "J", "c_y", "c_z", "max_normal_stress"):
+        for attr in ("area", "Iy", "Iz", "J", "c_y", "c_z", "stress_kernel_params"):
             if not hasattr(section, attr):
                 raise ValueError(f"section: {type(section).__name__} lacks '{attr}'")
         if tangent not in ("consistent", "material"):
@@ -428,6 +421,7 @@ class CorotationalBeams:
             if not np.isfinite(val) or val <= 0.0:
                 raise ValueError(f"section {name}: must be > 0 (got {val!r})")
         self._tau_per_T = float(section.torsion_stress_per_torque)
+        self._stress_params = tuple(section.stress_kernel_params())
 
         self._Kloc12 = self._local_stiffness12()                     # (E,12,12) local axes
         idx7 = np.array([6, 3, 4, 5, 9, 10, 11])
@@ -812,32 +806,20 @@ class CorotationalBeams:
         the co-rotated deformation and invariant under rigid motion; ``von_mises_of`` turns them into stress."""
         return self.section_forces(x, R).reshape(self.n_elements, 8)
 
-    def _end_stresses(self, sf: np.ndarray):
-        """(σ_max, τ_max, von Mises) of both end sections from measures (…, 2, 4) (see von_mises)."""
-        sig = self.section.max_normal_stress(sf[..., 0], sf[..., 2], sf[..., 3])
-        tau = np.abs(sf[..., 1]) * self._tau_per_T
-        return sig, tau, np.sqrt(sig ** 2 + 3.0 * tau ** 2)
-
     def von_mises_of(self, measures: np.ndarray) -> np.ndarray:
-        """(…,) maximum von Mises stress [Pa] of the elements from their stress measures (…, 8) (see von_mises)."""
-        sf = np.asarray(measures).reshape(*np.shape(measures)[:-1], 2, 4)
-        return self._end_stresses(sf)[2].max(axis=-1)
+        """(…,) maximum von Mises stress [Pa] of the elements from their stress measures (…, 8) (see von_mises;
+        ``kernels.beam_von_mises_kernel``)."""
+        m = np.asarray(measures, dtype=float)
+        kind, inv_area, k_y, k_z = self._stress_params
+        vm = beam_von_mises_kernel(np.ascontiguousarray(m.reshape(-1, 8)), kind, inv_area, k_y, k_z,
+                                   self._tau_per_T, _NO_GRADIENT)
+        return vm.reshape(m.shape[:-1])
 
     def von_mises_gradient(self, measures: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """(vm (E,), ∂vm/∂measures (E, 8)) in closed form: at the end section with the larger stress (the first
         on a tie, as max() counts it), ∂vm = (σ ∂σ + 3 τ ∂τ)/vm with ∂τ/∂T = sign(T) τ/T; zero elsewhere and
-        where vm = 0."""
-        sf = np.asarray(measures).reshape(-1, 2, 4)
-        N, T, My, Mz = sf[..., 0], sf[..., 1], sf[..., 2], sf[..., 3]
-        sig, tau, vm_ends = self._end_stresses(sf)                           # (E, 2) each
-        first = vm_ends[:, 0] >= vm_ends[:, 1]
-        pick = np.stack([first, ~first], axis=1) & (vm_ends > 0.0)
-        inv = np.divide(1.0, vm_ends, out=np.zeros_like(vm_ends), where=pick)
-        dN, dMy, dMz = self.section.max_normal_stress_gradient(N, My, Mz)
-        s_ = sig * inv
-        grad = np.empty_like(sf)
-        grad[..., 0] = s_ * dN
-        grad[..., 1] = (3.0 * self._tau_per_T) * tau * inv * np.sign(T)
-        grad[..., 2] = s_ * dMy
-        grad[..., 3] = s_ * dMz
-        return np.where(first, vm_ends[:, 0], vm_ends[:, 1]), grad.reshape(len(sf), 8)
+        where vm = 0 (``kernels.beam_von_mises_kernel``)."""
+        m = np.ascontiguousarray(np.asarray(measures, dtype=float).reshape(-1, 8))
+        grad = np.empty_like(m)
+        kind, inv_area, k_y, k_z = self._stress_params
+        return beam_von_mises_kernel(m, kind, inv_area, k_y, k_z, self._tau_per_T, grad), grad

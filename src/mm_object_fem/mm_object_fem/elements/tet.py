@@ -95,8 +95,11 @@ from __future__ import annotations
 import numpy as np
 import scipy.sparse as sp
 
+from ..kernels import tet_von_mises_kernel
 from ..meshes import check_connected
 from .base import InternalForces
+
+_NO_GRADIENT = np.zeros((0, 6))
 
 __all__ = ["CorotationalTets"]
 
@@ -833,23 +836,17 @@ class CorotationalTets:
         return np.stack([s[0, 0], s[1, 1], s[2, 2], s[0, 1], s[1, 2], s[0, 2]], axis=-1)
 
     def von_mises_of(self, measures: np.ndarray) -> np.ndarray:
-        """(…,) von Mises stress [Pa] from stress measures (…, 6) (see stress_measures)."""
-        s = np.moveaxis(np.asarray(measures), -1, 0)
-        return np.sqrt(0.5 * ((s[0] - s[1]) ** 2 + (s[1] - s[2]) ** 2 + (s[2] - s[0]) ** 2)
-                       + 3.0 * (s[3] ** 2 + s[4] ** 2 + s[5] ** 2))
+        """(…,) von Mises stress [Pa] from stress measures (…, 6) (see stress_measures;
+        ``kernels.tet_von_mises_kernel``)."""
+        m = np.asarray(measures, dtype=float)
+        return tet_von_mises_kernel(np.ascontiguousarray(m.reshape(-1, 6)), _NO_GRADIENT).reshape(m.shape[:-1])
 
     def von_mises_gradient(self, measures: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """(vm (E,), ∂vm/∂measures (E, 6)) in closed form: ∂vm/∂σ_xx = (2σ_xx − σ_yy − σ_zz)/(2 vm) (and
-        cyclically), ∂vm/∂τ = 3τ/vm (zero gradient where vm = 0)."""
-        s = np.asarray(measures)
-        vm = self.von_mises_of(s)
-        inv = np.divide(1.0, vm, out=np.zeros_like(vm), where=vm > 0.0)
-        grad = np.empty_like(s)
-        grad[:, 0] = (2.0 * s[:, 0] - s[:, 1] - s[:, 2]) * (0.5 * inv)
-        grad[:, 1] = (2.0 * s[:, 1] - s[:, 2] - s[:, 0]) * (0.5 * inv)
-        grad[:, 2] = (2.0 * s[:, 2] - s[:, 0] - s[:, 1]) * (0.5 * inv)
-        grad[:, 3:] = 3.0 * s[:, 3:] * inv[:, None]
-        return vm, grad
+        cyclically), ∂vm/∂τ = 3τ/vm (zero gradient where vm = 0; ``kernels.tet_von_mises_kernel``)."""
+        m = np.ascontiguousarray(np.asarray(measures, dtype=float).reshape(-1, 6))
+        grad = np.empty_like(m)
+        return tet_von_mises_kernel(m, grad), grad
 
     def inverted(self, x: np.ndarray) -> np.ndarray:
         """(E,) bool: elements with det F <= 0 at positions x (handled, but worth reporting)."""
