@@ -13,6 +13,7 @@ import numpy as np
 import pinocchio as pin
 
 from mm_dynamics.dynamics import actuator_names, operational_space, reduced_input_matrix
+from mm_dynamics.model import MobileManipulator
 from mm_dynamics.state import RobotData
 
 ReferenceFn = Callable[[float], tuple[float, float]]
@@ -29,7 +30,7 @@ class DriveSteerPD:
     arm_hold : optional (k_p, k_d, q_ref (n_arm,)) joint gains [N m/rad, N m s/rad].
     """
 
-    def __init__(self, mm, drive_torque: dict[str, float],
+    def __init__(self, mm: MobileManipulator, drive_torque: dict[str, float],
                  steer: dict[str, tuple[float, float, ReferenceFn]],
                  arm_hold: tuple[float, float, np.ndarray] | None = None) -> None:
         self.mm = mm
@@ -77,7 +78,7 @@ class ArmHold:
     load : (6,) W_load [N, N m].
     """
 
-    def __init__(self, mm, kp, kd, q_ref: Callable[[float], np.ndarray], load: np.ndarray) -> None:
+    def __init__(self, mm: MobileManipulator, kp, kd, q_ref: Callable[[float], np.ndarray], load: np.ndarray) -> None:
         self.mm = mm
         self.kp = np.broadcast_to(np.asarray(kp, float), (mm.n_arm,)).copy()
         self.kd = np.broadcast_to(np.asarray(kd, float), (mm.n_arm,)).copy()
@@ -113,7 +114,7 @@ class BrakeToStop:
     Parameters: mm; t_f [s] and the state (q_f, η_f) at the fault; T [s]; gains [1/s, 1/s², 1/s].
     """
 
-    def __init__(self, mm, t_f: float, q_f: np.ndarray, eta_f: np.ndarray, stop_time: float,
+    def __init__(self, mm: MobileManipulator, t_f: float, q_f: np.ndarray, eta_f: np.ndarray, stop_time: float,
                  k_v: float = 5.0, kp: float = 100.0, kd: float = 20.0) -> None:
         self.mm, self.t_f, self.T = mm, float(t_f), float(stop_time)
         self.xi_f = np.array(eta_f[:mm.n_mobility], float)

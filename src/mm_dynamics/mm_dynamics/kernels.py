@@ -213,6 +213,42 @@ def constrained_state_kernel(q, eta, dims, wf, wi, mob, cf, ci, qmap, S, sd, qd,
         v[r] = acc
 
 
+@numba.njit(**_OPTS)
+def _cholesky_in_place(L, n):
+    """Lower Cholesky factor of the symmetric L[:n, :n] in place (upper part ignored); 0 or the failing pivot + 1."""
+    for j in range(n):
+        d = L[j, j]
+        for k in range(j):
+            d -= L[j, k] * L[j, k]
+        if not d > 0.0:
+            return j + 1
+        d = math.sqrt(d)
+        L[j, j] = d
+        for i in range(j + 1, n):
+            acc = L[i, j]
+            for k in range(j):
+                acc -= L[i, k] * L[j, k]
+            L[i, j] = acc / d
+    return 0
+
+
+@numba.njit(**_OPTS)
+def _cholesky_solve_columns(L, B, X):
+    """X = (L Lᵀ)⁻¹ B column by column (L lower, n × n; B, X n × k)."""
+    n, k = B.shape
+    for c in range(k):
+        for i in range(n):
+            acc = B[i, c]
+            for j in range(i):
+                acc -= L[i, j] * X[j, c]
+            X[i, c] = acc / L[i, i]
+        for i in range(n - 1, -1, -1):
+            acc = X[i, c]
+            for j in range(i + 1, n):
+                acc -= L[j, i] * X[j, c]
+            X[i, c] = acc / L[i, i]
+
+
 @numba.njit(numba.int64(_f8_2, _f8_2, _f8_1, _f8_2, _f8_2, _f8_1, _f8_2, _f8_1, numba.int64, numba.int64, _f8_1),
             **_OPTS)
 def reduced_forward_dynamics_kernel(S, M, bias, joint, group, u, J, W, f0, f1, eta_dot):
@@ -255,31 +291,14 @@ def reduced_forward_dynamics_kernel(S, M, bias, joint, group, u, J, W, f0, f1, e
             for r in range(nv):
                 acc += S[r, f0 + i] * MS[r, j]
             L[i, j] = acc
-    for j in range(n):                  # Cholesky Q = L Lᵀ (lower triangle in place)
-        d = L[j, j]
-        for k in range(j):
-            d -= L[j, k] * L[j, k]
-        if not d > 0.0:
-            return j + 1
-        d = math.sqrt(d)
-        L[j, j] = d
-        for i in range(j + 1, n):
-            acc = L[i, j]
-            for k in range(j):
-                acc -= L[i, k] * L[j, k]
-            L[i, j] = acc / d
-    y = np.empty(n)
-    for i in range(n):
-        acc = rhs[i]
-        for k in range(i):
-            acc -= L[i, k] * y[k]
-        y[i] = acc / L[i, i]
+    info = _cholesky_in_place(L, n)     # Q = L Lᵀ
+    if info:
+        return info
+    x = np.empty((n, 1))
+    _cholesky_solve_columns(L, rhs.reshape(n, 1), x)
     eta_dot[:] = 0.0
-    for i in range(n - 1, -1, -1):
-        acc = y[i]
-        for k in range(i + 1, n):
-            acc -= L[k, i] * eta_dot[f0 + k]
-        eta_dot[f0 + i] = acc / L[i, i]
+    for i in range(n):
+        eta_dot[f0 + i] = x[i, 0]
     return 0
 
 
@@ -486,42 +505,6 @@ def ground_reactions_kernel(S, M, bias, sdot_eta, v, joint, u, J, W, eta_dot, P,
         residual[2] -= normal[j]
         residual[3] -= (pts[j, 1] - com[1]) * normal[j]
         residual[4] += (pts[j, 0] - com[0]) * normal[j]
-
-
-@numba.njit(**_OPTS)
-def _cholesky_in_place(L, n):
-    """Lower Cholesky factor of the symmetric L[:n, :n] in place (upper part ignored); 0 or the failing pivot + 1."""
-    for j in range(n):
-        d = L[j, j]
-        for k in range(j):
-            d -= L[j, k] * L[j, k]
-        if not d > 0.0:
-            return j + 1
-        d = math.sqrt(d)
-        L[j, j] = d
-        for i in range(j + 1, n):
-            acc = L[i, j]
-            for k in range(j):
-                acc -= L[i, k] * L[j, k]
-            L[i, j] = acc / d
-    return 0
-
-
-@numba.njit(**_OPTS)
-def _cholesky_solve_columns(L, B, X):
-    """X = (L Lᵀ)⁻¹ B column by column (L lower, n × n; B, X n × k)."""
-    n, k = B.shape
-    for c in range(k):
-        for i in range(n):
-            acc = B[i, c]
-            for j in range(i):
-                acc -= L[i, j] * X[j, c]
-            X[i, c] = acc / L[i, i]
-        for i in range(n - 1, -1, -1):
-            acc = X[i, c]
-            for j in range(i + 1, n):
-                acc -= L[j, i] * X[j, c]
-            X[i, c] = acc / L[i, i]
 
 
 @numba.njit(numba.int64(_f8_2, _f8_2, _f8_1, _f8_1, _f8_1, _f8_2, _f8_2, _f8_1, _f8_1), **_OPTS)

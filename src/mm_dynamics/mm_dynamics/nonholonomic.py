@@ -27,12 +27,17 @@ mobility and builds A(q) independently from Pinocchio's frame Jacobians (the tes
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 import numpy as np
 import pinocchio as pin
 
 from . import kernels
 from .errors import ConfigError
+
+if TYPE_CHECKING:   # model.py builds its layout here, and state.py imports model.py
+    from .model import MobileManipulator
+    from .state import RobotData
 
 
 @dataclass(frozen=True)
@@ -55,7 +60,7 @@ class StateLayout:
     qmap: np.ndarray
 
 
-def state_layout(mm) -> StateLayout:
+def state_layout(mm: MobileManipulator) -> StateLayout:
     """Pack the constants of ``mm`` (a MobileManipulator being built) for the state kernel."""
     rolling = [(k, wi) for k, wi in enumerate(mm.wheels) if wi.spec.kind != "castor"]
     wf = np.zeros((len(rolling), 6))
@@ -93,7 +98,7 @@ def _rows(beta, lx, ly):
     return X, Y
 
 
-def check_mobility(mm) -> None:
+def check_mobility(mm: MobileManipulator) -> None:
     """Degree of mobility δm = 3 − rank C₁ must equal the number of mobility speeds."""
     lay = mm.state_layout
     src = mm.spec.source
@@ -110,7 +115,7 @@ def check_mobility(mm) -> None:
         raise ConfigError(src, "platform.mobility", "the mobility speeds do not fix the platform twist")
 
 
-def wheel_frames(mm, data) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+def wheel_frames(mm: MobileManipulator, data: RobotData) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """(Jw (w, 6, nv), centers (w, 3), axles (w, 3)) of every wheel at ``data``'s configuration (a RobotData):
     Pinocchio's wheel-center Jacobians (world-aligned, at the center), positions [m] and spin axes y_w."""
     model, pd = mm.model, data.pin
@@ -126,7 +131,7 @@ def wheel_frames(mm, data) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     return Jw, centers, axles
 
 
-def rolling_constraint_matrix(mm, data) -> np.ndarray:
+def rolling_constraint_matrix(mm: MobileManipulator, data: RobotData) -> np.ndarray:
     """A(q) (2w, nv) at ``data``'s configuration (a RobotData) from Pinocchio's wheel Jacobians, independent of
     the state kernel's S: row pair j is the (longitudinal, lateral) horizontal velocity of wheel j's material
     contact point [m/s per unit v] (``kernels.ground_geometry_kernel``)."""

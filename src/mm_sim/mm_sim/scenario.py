@@ -61,6 +61,7 @@ import numpy as np
 
 from mm_dynamics.config import Reader, RobotSpec, load_robot_spec, load_yaml
 from mm_dynamics.errors import ConfigError
+from mm_dynamics.model import MobileManipulator
 
 @dataclass(frozen=True)
 class Reference:
@@ -521,7 +522,7 @@ def carry_task(sc: Scenario):
                      lift=task.height, lift_time=task.duration, speed=task.speed, ramp=task.ramp)
 
 
-def initial_state(mm, entry: RobotEntry) -> tuple[np.ndarray, np.ndarray]:
+def initial_state(mm: MobileManipulator, entry: RobotEntry) -> tuple[np.ndarray, np.ndarray]:
     """(q_seed, η) at rest in the entry's initial pose."""
     q = mm.neutral_seed()
     init = entry.initial
