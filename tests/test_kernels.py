@@ -60,3 +60,35 @@ def test_kernels_give_identical_bits_in_two_processes():
     runs = [subprocess.run([sys.executable, "-c", STATE], cwd=ROOT, capture_output=True, text=True, timeout=300,
                            check=True).stdout.strip() for _ in range(2)]
     assert runs[0] and runs[0] == runs[1]
+
+
+def test_jacobi_pseudo_inverse_and_chordal_mean_match_lapack():
+    """The compiled one-sided Jacobi pseudo-inverse (ground reactions' least-norm solves, B⁺) against numpy's
+    LAPACK pinv on tall, wide, square and rank-deficient matrices (redundant rows as two wheels on one axle);
+    the compiled chordal-mean rotation against the SVD formula."""
+    import numpy as np
+    import pinocchio as pin
+
+    from mm_controller.augmented import object_rotation
+    from mm_dynamics.kernels import pinv_kernel
+
+    rng = np.random.default_rng(7)
+    for m, n in [(6, 6), (3, 3), (8, 9), (9, 8), (7, 8), (12, 6), (3, 4), (6, 12)]:
+        for k in range(30):
+            X = rng.normal(size=(m, n))
+            if k % 3 == 0:
+                X[1] = 2.0 * X[0]                   # rank deficient
+            if k % 5 == 0:
+                X[:, 0] = 0.0
+            ref = np.linalg.pinv(X)
+            assert np.allclose(pinv_kernel(X), ref, rtol=0.0, atol=1e-11 * np.abs(ref).max()), (m, n, k)
+    for k in range(300):
+        m = 1 + k % 4
+        base = pin.exp3(rng.normal(size=3))
+        R0 = np.array([pin.exp3(0.3 * rng.normal(size=3)) for _ in range(m)])
+        R = np.array([pin.exp3(0.05 * rng.normal(size=3)) @ base @ R0[i] for i in range(m)])
+        S = sum(a @ b.T for a, b in zip(R, R0))
+        U, _, Vt = np.linalg.svd(S)
+        ref = U @ np.diag([1.0, 1.0, np.sign(np.linalg.det(U @ Vt))]) @ Vt
+        got = object_rotation(R, R0)
+        assert np.abs(got - ref).max() < 1e-12 and abs(np.linalg.det(got) - 1.0) < 1e-12
