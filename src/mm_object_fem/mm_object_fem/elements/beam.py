@@ -63,7 +63,7 @@ import scipy.sparse as sp
 
 from mm_dynamics.geometry import cross_rows
 
-from ..kernels import SECTION_RECTANGLE, SECTION_ROUND, beam_von_mises_kernel
+from ..kernels import SECTION_RECTANGLE, SECTION_ROUND, beam_kinematics_kernel, beam_von_mises_kernel
 from .base import InternalForces
 
 _NO_GRADIENT = np.zeros((0, 8))
@@ -245,52 +245,6 @@ def _skew(v: np.ndarray) -> np.ndarray:
     return S
 
 
-def _log_so3(R: np.ndarray) -> np.ndarray:
-    """Rotation vector θ (…, 3) with exp(skew θ) = R, |θ| ≤ π; accurate near 0 and near π."""
-    v = np.empty(R.shape[:-1])
-    v[..., 0] = 0.5 * (R[..., 2, 1] - R[..., 1, 2])
-    v[..., 1] = 0.5 * (R[..., 0, 2] - R[..., 2, 0])
-    v[..., 2] = 0.5 * (R[..., 1, 0] - R[..., 0, 1])
-    c = np.clip(0.5 * (R[..., 0, 0] + R[..., 1, 1] + R[..., 2, 2] - 1.0), -1.0, 1.0)
-    s = np.sqrt(np.einsum("...i,...i->...", v, v))
-    t = np.arctan2(s, c)
-    small = t < 1e-4
-    ts = np.where(small, 1.0, t)
-    fac = np.where(small, 1.0 + t * t / 6.0 + 7.0 * t ** 4 / 360.0, ts / np.where(small, 1.0, s))
-    theta = v * fac[..., None]
-    big = c < -0.5  # |θ| > 2π/3: axis from the symmetric part (the skew part vanishes at π)
-    if np.any(big):
-        Rb, cb, vb, tb = R[big], c[big], v[big], t[big]
-        nn = (0.5 * (Rb + np.swapaxes(Rb, -1, -2)) - cb[:, None, None] * np.eye(3)) \
-            / (1.0 - cb)[:, None, None]
-        k = np.argmax(np.einsum("eii->ei", nn), axis=-1)
-        n = nn[np.arange(len(k)), :, k]
-        n /= np.linalg.norm(n, axis=-1, keepdims=True)
-        sign = np.where(np.einsum("ei,ei->e", n, vb) < 0.0, -1.0, 1.0)
-        theta[big] = n * (sign * tb)[:, None]
-    return theta
-
-
-def _jinv_coeffs(t: np.ndarray):
-    """c(t) = 1/t² − cot(t/2)/(2t) and c'(t)/t for the inverse left Jacobian (series for small t)."""
-    small = t < 2e-2
-    ts = np.where(small, 1.0, t)
-    h = 0.5 * ts
-    cot = np.cos(h) / np.sin(h)
-    c_exact = 1.0 / ts ** 2 - cot / (2.0 * ts)
-    dc_exact = (-2.0 / ts ** 3 + cot / (2.0 * ts ** 2) + 1.0 / (4.0 * ts * np.sin(h) ** 2)) / ts
-    t2 = t * t
-    c_ser = 1.0 / 12.0 + t2 / 720.0 + t2 * t2 / 30240.0 + t2 ** 3 / 1209600.0
-    dc_ser = 1.0 / 360.0 + t2 / 7560.0 + t2 * t2 / 201600.0
-    return np.where(small, c_ser, c_exact), np.where(small, dc_ser, dc_exact)
-
-
-def _jl_inv(theta: np.ndarray, c: np.ndarray) -> np.ndarray:
-    """Inverse left Jacobian T_s⁻¹(θ) = I − ½ S(θ) + c S(θ)²: δθ = T_s⁻¹ δw for δR = S(δw) R."""
-    S = _skew(theta)
-    return np.eye(3) - 0.5 * S + c[:, None, None] * (S @ S)
-
-
 def _dh_dtheta(theta: np.ndarray, m: np.ndarray, c: np.ndarray, dc_over_t: np.ndarray):
     """∂(T_s⁻ᵀ(θ) m)/∂θ at fixed m (Battini & Pacoste 2002, K_h)."""
     tm = np.einsum("ei,ei->e", theta, m)
@@ -312,6 +266,44 @@ def _cross_cols(a, A):
 # ----------------------------------------------------------------------------------------------
 # Element group
 # ----------------------------------------------------------------------------------------------
+
+@dataclass(frozen=True)
+class BeamKinematics:
+    """The co-rotational kinematics of every element at one state (``CorotationalBeams._kinematics``): (E, …)
+    arrays, world axes unless local.  xa, xb node positions; r1, r2, r3 the co-rotated frame's axes (R_r's
+    columns); qa, qb, q the nodes' reference-y directions and their mean; tha, thb the local end rotations θ̄;
+    Rr; Ta, Tb the nodal section triads; Jia, Jib the inverse left Jacobians T_s⁻¹(θ̄); l the current length;
+    q1 = r1·q, q2 = r2·q; ca, cb, dca, dcb the Jacobian coefficients c and c'/t; p = [l − l₀, θ̄_a, θ̄_b];
+    Om the frame spin's local rows (E, 3, 12); B, Bl (E, 7, 12) world DOF increments → [δl, δθ̄_a, δθ̄_b]
+    without / with T_s⁻¹."""
+
+    xa: np.ndarray
+    xb: np.ndarray
+    r1: np.ndarray
+    r2: np.ndarray
+    r3: np.ndarray
+    qa: np.ndarray
+    qb: np.ndarray
+    q: np.ndarray
+    tha: np.ndarray
+    thb: np.ndarray
+    Rr: np.ndarray
+    Ta: np.ndarray
+    Tb: np.ndarray
+    Jia: np.ndarray
+    Jib: np.ndarray
+    l: np.ndarray
+    q1: np.ndarray
+    q2: np.ndarray
+    ca: np.ndarray
+    cb: np.ndarray
+    dca: np.ndarray
+    dcb: np.ndarray
+    p: np.ndarray
+    Om: np.ndarray
+    B: np.ndarray
+    Bl: np.ndarray
+
 
 class CorotationalBeams:
     """Co-rotational two-node 3D frame elements (6 DOF per node), small strain, any rigid motion.
@@ -453,6 +445,7 @@ class CorotationalBeams:
         np.add.at(Jb, seg[:, 1], Re_loc)
         self._J_body = Jb
         self._y0 = self.frames0[:, :, 1].copy()                     # (E,3) reference local y
+        self._frames0_c = np.ascontiguousarray(self.frames0)
 
     # ------------------------------------------------------------------------------------------
     # Linear pieces
@@ -577,74 +570,29 @@ class CorotationalBeams:
             out += [v, omega]
         return out
 
-    def _kinematics(self, x, R):
-        """Element frames, local deformations and the B matrix at state (x, R)."""
-        sa, sb = self.segments[:, 0], self.segments[:, 1]
-        xa, xb = x[sa], x[sb]
-        Ra, Rb = R[sa], R[sb]
-        d = xb - xa
-        l = np.linalg.norm(d, axis=1)
-        if np.any(l <= 0.0):
-            e = int(np.flatnonzero(l <= 0.0)[0])
-            raise ValueError(f"segment {e}: zero current length")
-        r1 = d / l[:, None]
-        qa = np.einsum("eij,ej->ei", Ra, self._y0)
-        qb = np.einsum("eij,ej->ei", Rb, self._y0)
-        q = 0.5 * (qa + qb)
-        r3 = cross_rows(r1, q)
-        r3 /= np.linalg.norm(r3, axis=1)[:, None]
-        r2 = cross_rows(r3, r1)
-        Rr = np.stack([r1, r2, r3], axis=2)
-        RrT = np.swapaxes(Rr, 1, 2)
-        Ta = Ra @ self.frames0   # nodal section triads, world ← section
-        Tb = Rb @ self.frames0
-        Ee = self.n_elements
-        th = _log_so3(np.concatenate([RrT @ Ta, RrT @ Tb]))  # both ends in one batched call
-        tha, thb = th[:Ee], th[Ee:]
-        q1 = np.einsum("ei,ei->e", r1, q)
-        q2 = np.einsum("ei,ei->e", r2, q)
-
-        # local components of the frame spin ω_r as rows acting on the world DOF increments
-        il = 1.0 / l
-        Om = np.zeros((Ee, 3, 12))
-        Om[:, 1, 0:3] = r3 * il[:, None]
-        Om[:, 1, 6:9] = -r3 * il[:, None]
-        Om[:, 2, 0:3] = -r2 * il[:, None]
-        Om[:, 2, 6:9] = r2 * il[:, None]
-        Om[:, 0, :] = (q1 / q2)[:, None] * Om[:, 1, :]
-        Om[:, 0, 3:6] += cross_rows(qa, r3) / (2.0 * q2[:, None])
-        Om[:, 0, 9:12] += cross_rows(qb, r3) / (2.0 * q2[:, None])
-
-        B = np.zeros((Ee, 7, 12))
-        B[:, 0, 0:3] = -r1
-        B[:, 0, 6:9] = r1
-        B[:, 1:4, 3:6] = RrT
-        B[:, 4:7, 9:12] = RrT
-        B[:, 1:4, :] -= Om
-        B[:, 4:7, :] -= Om
-
-        c, dc = _jinv_coeffs(np.sqrt(np.einsum("ei,ei->e", th, th)))
-        Ji = _jl_inv(th, c)
-        ca, cb, dca, dcb, Jia, Jib = c[:Ee], c[Ee:], dc[:Ee], dc[Ee:], Ji[:Ee], Ji[Ee:]
-        p = np.concatenate([(l - self.lengths0)[:, None], tha, thb], axis=1)  # (E,7)
-        Bl = B.copy()
-        Bl[:, 1:4, :] = Jia @ B[:, 1:4, :]
-        Bl[:, 4:7, :] = Jib @ B[:, 4:7, :]
-        return dict(xa=xa, xb=xb, l=l, r1=r1, r2=r2, r3=r3, Rr=Rr, qa=qa, qb=qb, q=q, q1=q1,
-                    q2=q2, Om=Om, B=B, Bl=Bl, p=p, tha=tha, thb=thb, Jia=Jia, Jib=Jib,
-                    ca=ca, cb=cb, dca=dca, dcb=dcb, Ta=Ta, Tb=Tb)
+    def _kinematics(self, x, R) -> BeamKinematics:
+        """Element frames, local deformations and the B matrices at state (x, R) (``kernels.beam_kinematics_kernel``)."""
+        E = self.n_elements
+        V, M3, SC = np.empty((E, 10, 3)), np.empty((E, 5, 3, 3)), np.empty((E, 7))
+        p, Om, B, Bl = np.empty((E, 7)), np.empty((E, 3, 12)), np.empty((E, 7, 12)), np.empty((E, 7, 12))
+        bad = beam_kinematics_kernel(np.ascontiguousarray(x, dtype=float), np.ascontiguousarray(R, dtype=float),
+                                     self.segments, self._y0, self._frames0_c, self.lengths0, V, M3, SC, p, Om, B, Bl)
+        if bad:
+            raise ValueError(f"segment {bad - 1}: zero current length")
+        return BeamKinematics(*(V[:, i] for i in range(10)), *(M3[:, i] for i in range(5)),
+                              *(SC[:, i] for i in range(7)), p, Om, B, Bl)
 
     def local_deformations(self, x, R=None) -> np.ndarray:
         """(E, 7) local deformational displacements [ū [m], θ̄_a (3) [rad], θ̄_b (3) [rad]] in each
         element's co-rotated frame (x along the chord)."""
         x, R = self._check_state(x, R)
-        return self._kinematics(x, R)["p"]
+        return self._kinematics(x, R).p
 
     def section_forces(self, x, R=None) -> np.ndarray:
         """(E, 2, 4) section resultants at the two element ends, co-rotated local axes:
         [N (tension > 0) [N], T (torsion) [N m], M_y [N m], M_z [N m]] (small-strain, K_l p_l)."""
         x, R = self._check_state(x, R)
-        f = np.einsum("eij,ej->ei", self._K7, self._kinematics(x, R)["p"])
+        f = np.einsum("eij,ej->ei", self._K7, self._kinematics(x, R).p)
         out = np.empty((self.n_elements, 2, 4))
         out[:, 0, 0] = out[:, 1, 0] = f[:, 0]
         out[:, 0, 1:] = -f[:, 1:4]   # the section at end a carries minus the moment applied to node a
@@ -678,7 +626,7 @@ class CorotationalBeams:
         x, R, v, omega = self._check_state(x, R, v, omega)
         k = self._kinematics(x, R)
         Ee = self.n_elements
-        K7, B, Bl, p = self._K7, k["B"], k["Bl"], k["p"]
+        K7, B, Bl, p = self._K7, k.B, k.Bl, k.p
         fl = np.einsum("eij,ej->ei", K7, p)                              # [N, m_a, m_b] local
         fe = np.einsum("eki,ek->ei", Bl, fl)                             # (E,12) world
         f_el = self._assemble_vec(fe)
@@ -697,7 +645,7 @@ class CorotationalBeams:
             Ce += beta * Kmat
         if alpha != 0.0:
             P = np.broadcast_to(np.eye(12), (Ee, 12, 12)) - self._rigid_projector(k)
-            Me = self._element_mass_blocks(False, np.stack([k["Ta"], k["Tb"]], axis=1))
+            Me = self._element_mass_blocks(False, np.stack([k.Ta, k.Tb], axis=1))
             Ce += alpha * (np.swapaxes(P, 1, 2) @ Me @ P)
         fd = np.einsum("eij,ej->ei", Ce, vg)
         return InternalForces(f_elastic=f_el, f_damping=self._assemble_vec(fd), K=K,
@@ -706,21 +654,21 @@ class CorotationalBeams:
     def strain_energy(self, x: np.ndarray, R: np.ndarray | None = None) -> float:
         """Elastic strain energy ½ Σ p_eᵀ K_e p_e of the co-rotated local deformations [J]."""
         x, R = self._check_state(x, R)
-        p = self._kinematics(x, R)["p"]
+        p = self._kinematics(x, R).p
         return float(0.5 * np.einsum("ei,eij,ej->", p, self._K7, p))
 
     def _frame_spin_world(self, k) -> np.ndarray:
         """(E,3,12) world frame spin w_r = R_r ω_r as a linear map of the world DOF increments."""
-        return np.einsum("eik,ekj->eij", k["Rr"], k["Om"])
+        return np.einsum("eik,ekj->eij", k.Rr, k.Om)
 
     def _rigid_projector(self, k) -> np.ndarray:
         """(E,12,12) Π: element DOF velocities → the element's rigid velocity field
         (mean node velocity + w_r × (x − x_c) at the nodes, w_r at the rotational DOFs)."""
         Aw = self._frame_spin_world(k)
-        xc = 0.5 * (k["xa"] + k["xb"])
+        xc = 0.5 * (k.xa + k.xb)
         Pi = np.zeros((self.n_elements, 12, 12))
         I3 = np.eye(3)
-        for i, xi in ((0, k["xa"]), (1, k["xb"])):
+        for i, xi in ((0, k.xa), (1, k.xb)):
             r = 6 * i
             Pi[:, r:r + 3, 0:3] += 0.5 * I3
             Pi[:, r:r + 3, 6:9] += 0.5 * I3
@@ -731,17 +679,17 @@ class CorotationalBeams:
     def _geometric_tangent(self, k, fl) -> np.ndarray:
         """Bᵀ K_h B + K_m: derivative of f_g = Bᵀ B_aᵀ f_l through B_a (T_s⁻ᵀ) and B at fixed f_l."""
         Ee = self.n_elements
-        B, l = k["B"], k["l"]
-        r1, r2, r3, Rr = k["r1"], k["r2"], k["r3"], k["Rr"]
-        qa, qb, q, q1, q2 = k["qa"], k["qb"], k["q"], k["q1"], k["q2"]
+        B, l = k.B, k.l
+        r1, r2, r3, Rr = k.r1, k.r2, k.r3, k.Rr
+        qa, qb, q, q1, q2 = k.qa, k.qb, k.q, k.q1, k.q2
         N = fl[:, 0]
-        ma = np.einsum("eji,ej->ei", k["Jia"], fl[:, 1:4])    # T_s⁻ᵀ m: conjugate to local spins
-        mb = np.einsum("eji,ej->ei", k["Jib"], fl[:, 4:7])
+        ma = np.einsum("eji,ej->ei", k.Jia, fl[:, 1:4])    # T_s⁻ᵀ m: conjugate to local spins
+        mb = np.einsum("eji,ej->ei", k.Jib, fl[:, 4:7])
 
         # K_h (through T_s⁻ᵀ(θ̄)) pulled back with B
         Kh = np.zeros((Ee, 7, 7))
-        Kh[:, 1:4, 1:4] = _dh_dtheta(k["tha"], fl[:, 1:4], k["ca"], k["dca"]) @ k["Jia"]
-        Kh[:, 4:7, 4:7] = _dh_dtheta(k["thb"], fl[:, 4:7], k["cb"], k["dcb"]) @ k["Jib"]
+        Kh[:, 1:4, 1:4] = _dh_dtheta(k.tha, fl[:, 1:4], k.ca, k.dca) @ k.Jia
+        Kh[:, 4:7, 4:7] = _dh_dtheta(k.thb, fl[:, 4:7], k.cb, k.dcb) @ k.Jib
         Kg = np.swapaxes(B, 1, 2) @ Kh @ B
 
         # K_m: variation of B at fixed (N, m_a, m_b).  f_u2 = N r1 + [r1 × M_w + (M1 q1/q2) r3]/l,
