@@ -55,7 +55,8 @@ class Budget:
         return timed
 
 
-def instrument(budget: Budget) -> None:
+def instrument(budget: Budget):
+    """Wrap the parts' functions; returns a function that restores the originals."""
     import mm_controller.stability as stability
     import mm_controller.team_control as team_control
     import mm_dynamics.integrator as integrator
@@ -64,6 +65,7 @@ def instrument(budget: Budget) -> None:
     from mm_object_fem.dynamics import GeneralizedAlpha
     from mm_object_fem.limits import StressSensitivity
 
+    saved = []
     for mod, name, part in [(integrator, "evaluate", "state evaluation"),
                             (robot_side, "evaluate", "state evaluation"),
                             (integrator, "forward_dynamics", "robot dynamics"),
@@ -76,12 +78,17 @@ def instrument(budget: Budget) -> None:
                             (team_control, "augmented_object_model", "augmented model"),
                             (team_control, "distribute", "QP"),
                             (team_runner, "stability_margins", "margins"),
-                            (team_runner, "utilization", "utilization")]:
+                            (team_runner, "utilization", "utilization"),
+                            (GeneralizedAlpha, "step", "object FE"),
+                            (team_control.CarryController, "_actuator_map", "actuator maps"),
+                            (StressSensitivity, "linearized", "stress model")]:
+        saved.append((mod, name, getattr(mod, name)))
         setattr(mod, name, budget.wrap(part, getattr(mod, name)))
-    GeneralizedAlpha.step = budget.wrap("object FE", GeneralizedAlpha.step)
-    team_control.CarryController._actuator_map = budget.wrap("actuator maps",
-                                                             team_control.CarryController._actuator_map)
-    StressSensitivity.linearized = budget.wrap("stress model", StressSensitivity.linearized)
+
+    def restore() -> None:
+        for mod, name, fn in reversed(saved):
+            setattr(mod, name, fn)
+    return restore
 
 
 def run(name: str, duration: float | None):
@@ -100,19 +107,20 @@ PARTS = ("state evaluation", "robot dynamics", "operational space", "ground reac
 def main() -> int:
     duration = float(sys.argv[1]) if len(sys.argv) > 1 else None
     names = ("two_mm_beam", "four_mm_bale")
-    plain = {n: run(n, duration) for n in names}          # measured step, no wrappers
     budget = Budget()
-    instrument(budget)
+    rows = {}
+    for n in names:   # per scenario, the measured step (no wrappers) and then the instrumented run, back to back
+        plain = run(n, duration)
+        budget.total = {}
+        restore = instrument(budget)
+        wall, steps, _ = run(n, duration)
+        restore()
+        parts = {p: 1e3 * budget.total.get(p, 0.0) / steps for p in PARTS}
+        parts["bookkeeping"] = 1e3 * wall / steps - sum(parts.values())
+        rows[n] = (parts, 1e3 * wall / steps, 1e3 * plain[0] / plain[1])
     print(f"cost per 5 ms macro step by part [ms] ({'whole task' if duration is None else f'{duration:g} s'} "
           "per scenario, one run)")
     print(f"{'part':<20}" + "".join(f"{n:>16}" for n in names))
-    rows = {}
-    for n in names:
-        budget.total = {}
-        wall, steps, _ = run(n, duration)
-        parts = {p: 1e3 * budget.total.get(p, 0.0) / steps for p in PARTS}
-        parts["bookkeeping"] = 1e3 * wall / steps - sum(parts.values())
-        rows[n] = (parts, 1e3 * wall / steps, 1e3 * plain[n][0] / plain[n][1])
     for p in (*PARTS, "bookkeeping"):
         print(f"{p:<20}" + "".join(f"{rows[n][0][p]:>16.3f}" for n in names))
     print(f"{'sum (instrumented)':<20}" + "".join(f"{rows[n][1]:>16.3f}" for n in names))
