@@ -239,14 +239,18 @@ def percentiles(seconds) -> dict:
             "max": float(x.max())}
 
 
-def linger(node: Node, publishers: list, timeout: float = 10.0) -> None:
-    """Before exiting: wait until every subscriber acknowledged what the publishers sent (reliable), then
-    destroy the node."""
+def linger(lock: "Lockstep", publishers: list, timeout: float = 10.0) -> None:
+    """Before exiting: wait until every subscriber acknowledged what the publishers sent (reliable), then shut the
+    lock-step's executor down and destroy the node.  The executor goes first: a ``spin_once`` that returned
+    while more callbacks were ready leaves rclpy's wait generator suspended with the entities' handles in use,
+    and ``destroy_node`` would then wait for them forever (seen: object_sim spinning in destroy_node after its
+    last step); shutting the executor down drops that generator and releases them."""
     from rclpy.duration import Duration
 
     for p in publishers:
         p.pub.wait_for_all_acked(Duration(seconds=timeout))
-    node.destroy_node()
+    lock.executor.shutdown(timeout_sec=timeout)
+    lock.node.destroy_node()
 
 
 def run_node(main: Callable[[list[str] | None], None]) -> Callable[[], None]:

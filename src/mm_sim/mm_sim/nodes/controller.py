@@ -74,7 +74,7 @@ def main(args=None) -> None:
         (Path(p["run_dir"]) / "controller.json").write_text(json.dumps({"bound": ctrl.bound}))
     node.get_logger().info("done: QP constraints that bound: " + (", ".join(f"{g} (from t={t:.2f} s)" for g, t in
                                                                             ctrl.bound.items()) or "none"))
-    linger(node, [*efforts, qp])
+    linger(lock, [*efforts, qp])
 
 
 def _resume(lock, ctrl, robots, st) -> int:

@@ -85,7 +85,7 @@ def main(args=None) -> None:
                                                      **worst}))
     node.get_logger().info(f"done: {st.n} steps in {wall:.2f} s of wall time (real-time factor "
                            f"{st.n * st.h / max(wall, 1e-9):.2f}x); max utilization {worst['utilization']:.3f}")
-    linger(node, [*loads, *user.values()])
+    linger(lock, [*loads, *user.values()])
 
 
 entry = run_node(main)

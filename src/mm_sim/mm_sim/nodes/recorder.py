@@ -83,6 +83,7 @@ def main(args=None) -> None:
     finally:
         writer.close()
         node.get_logger().info(f"closed {p['output']}: {writer.message_count()} messages")
+        ex.shutdown(timeout_sec=5.0)   # first: releases the handles a suspended wait holds (common.linger)
         node.destroy_node()
 
 

@@ -159,7 +159,7 @@ def main(args=None) -> None:
     node.get_logger().info(f"done: {st.n} steps; actuator work {r.work:.3f} J; exchange round trip median "
                            f"{np.median(latency) * 1e3 if st.n else 0.0:.2f} ms"
                            + (f"; fault mode from step {fault['step']}" if fault["step"] is not None else ""))
-    linger(node, [state_pub, exchange_pub, diagnostics, *user.values()])
+    linger(lock, [state_pub, exchange_pub, diagnostics, *user.values()])
 
 
 entry = run_node(main)

@@ -93,7 +93,7 @@ def main(args=None) -> None:
              "health": health.to_dict()}))
     for line in [*monitor.events, *health.lines()]:
         node.get_logger().info(line.strip())
-    linger(node, list(user.values()))
+    linger(lock, list(user.values()))
 
 
 entry = run_node(main)
