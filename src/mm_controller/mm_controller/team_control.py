@@ -184,7 +184,7 @@ class CarryController:
         # tracking errors of the rear-axle midpoint in the robot's frame
         th = float(q[2])
         c, s = math.cos(th), math.sin(th)
-        px, py = float(q[0]) + c * r.axle_in_v, float(q[1]) + s * r.axle_in_v    # rear_axle_point
+        px, py = rear_axle_point(r, q)
         ex, ey = float(F.p[0]) + rx - px, float(F.p[1]) + ry - py
         e_along, e_lat = c * ex + s * ey, -s * ex + c * ey
         yaw_d = math.atan2(hy, hx)

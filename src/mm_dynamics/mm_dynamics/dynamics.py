@@ -27,7 +27,7 @@ from .kernels import (ground_geometry_kernel, ground_reactions_kernel, operation
                       reduced_forward_dynamics_kernel)
 from .model import MobileManipulator
 from .nonholonomic import wheel_frames
-from .state import LWA, RobotData, ee_jacobian
+from .state import RobotData, ee_jacobian
 
 _NO_WRENCH = np.zeros(0)
 _NO_JACOBIAN = np.zeros((0, 0))

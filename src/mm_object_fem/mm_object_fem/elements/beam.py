@@ -626,7 +626,7 @@ class CorotationalBeams:
         x, R, v, omega = self._check_state(x, R, v, omega)
         k = self._kinematics(x, R)
         Ee = self.n_elements
-        K7, B, Bl, p = self._K7, k.B, k.Bl, k.p
+        K7, Bl, p = self._K7, k.Bl, k.p
         fl = np.einsum("eij,ej->ei", K7, p)                              # [N, m_a, m_b] local
         fe = np.einsum("eki,ek->ei", Bl, fl)                             # (E,12) world
         f_el = self._assemble_vec(fe)
