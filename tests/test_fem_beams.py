@@ -14,8 +14,8 @@ from scipy.optimize import brentq
 from scipy.spatial.transform import Rotation
 
 from mm_object_fem.elements.base import InternalForces
-from mm_object_fem.elements.beam import (CircularSection, CorotationalBeams, RectangularSection,
-                                         TubeSection)
+from mm_object_fem.elements.beam import CorotationalBeams
+from mm_object_fem.elements.sections import CircularSection, RectangularSection, TubeSection
 
 L, W, H = 2.0, 0.10, 0.05
 E, NU, RHO = 0.5e9, 0.4, 1100.0

@@ -133,7 +133,8 @@ def test_closed_form_von_mises_gradient_matches_central_differences(kind):
     """∂vm/∂(stress measures) of ``von_mises_gradient`` (the QP's stress rows) against central differences of
     ``von_mises_of`` at random measures, both end sections of a beam competing, and at exact zeros (a kink:
     the closed form gives the central difference there, 0)."""
-    from mm_object_fem.elements.beam import CorotationalBeams, RectangularSection, TubeSection
+    from mm_object_fem.elements.beam import CorotationalBeams
+    from mm_object_fem.elements.sections import RectangularSection, TubeSection
     from mm_object_fem.elements.tet import CorotationalTets
 
     rng = np.random.default_rng(11)

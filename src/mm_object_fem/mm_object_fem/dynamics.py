@@ -29,6 +29,12 @@ Newton matrix, A' its grasp columns for the constant-acceleration motion and T t
 Factorization reuse: the Newton matrix (1−α_m)M + (1−α_f)(γhC + βh²K) is factorized once and
 reused while Newton converges within ``reuse_iterations``; otherwise it is rebuilt from the
 current tangent (a deterministic rule: same inputs, same sequence of factorizations).
+
+Implementation: the node loops (Newmark update, grasped nodes, inertia forces, residual, grasp wrenches, the
+grasp frames' constant-acceleration motion) are the compiled kernels of ``mm_object_fem.kernels``; the element
+group's forces and tangents come from its own kernel (``forces_into``) into its fixed CSR pattern
+(``mm_object_fem.assembly.Pattern``), so the Newton matrix is a linear combination of pattern data arrays and
+its free and grasp blocks are gathers with index maps computed once.
 """
 
 from __future__ import annotations
@@ -37,33 +43,31 @@ from dataclasses import dataclass, field, replace
 from typing import Callable
 
 import numpy as np
-import pinocchio as pin
 import scipy.sparse as sp
-from scipy.linalg import block_diag
 import scipy.sparse.linalg as spla
 
-from mm_dynamics.geometry import cross_rows, skew
-
-from .grasp import grasp_dofs
+from .grasp import grasp_dofs, grasp_transform
+from .kernels import (apply_grasps_kernel, frames_constant_acceleration_kernel, ga_residual_kernel,
+                      grasp_wrench_kernel, inertia_kernel, newmark_update_kernel, so3_exp_kernel)
 from .model import GRAVITY, FEObject
+
+_NO_R = np.zeros((0, 3, 3))
+_NO_V = np.zeros((0, 3))
+_NO_LAMBDA = np.zeros((0, 6, 6))
+
+
+def rotation_exp(theta: np.ndarray) -> np.ndarray:
+    """Rodrigues: exp([θ]×) for θ (..., 3) [rad] → (..., 3, 3) (``kernels.so3_exp_kernel``)."""
+    theta = np.asarray(theta, float)
+    flat = np.ascontiguousarray(theta.reshape(-1, 3))
+    out = np.empty((flat.shape[0], 3, 3))
+    so3_exp_kernel(flat, out)
+    return out.reshape(theta.shape[:-1] + (3, 3))
 
 
 def _rotvec(R: np.ndarray) -> np.ndarray:
     """Small-angle rotation vectors (N,3) of rotations R (N,3,3): vee of the skew part (exact to O(θ³))."""
     return 0.5 * np.stack([R[:, 2, 1] - R[:, 1, 2], R[:, 0, 2] - R[:, 2, 0], R[:, 1, 0] - R[:, 0, 1]], axis=1)
-
-
-def rotation_exp(theta: np.ndarray) -> np.ndarray:
-    """Rodrigues: exp([θ]×) for θ (..., 3) → (..., 3, 3)."""
-    theta = np.asarray(theta, float)
-    ang = np.linalg.norm(theta, axis=-1)[..., None, None]
-    K = np.zeros(theta.shape[:-1] + (3, 3))
-    K[..., 0, 1], K[..., 0, 2], K[..., 1, 2] = -theta[..., 2], theta[..., 1], -theta[..., 0]
-    K[..., 1, 0], K[..., 2, 0], K[..., 2, 1] = theta[..., 2], -theta[..., 1], theta[..., 0]
-    small = ang < 1e-8
-    s = np.where(small, 1.0 - ang**2 / 6.0, np.sin(ang) / np.where(small, 1.0, ang))
-    c = np.where(small, 0.5 - ang**2 / 24.0, (1.0 - np.cos(ang)) / np.where(small, 1.0, ang**2))
-    return np.eye(3) + s * K + c * (K @ K)
 
 
 @dataclass
@@ -121,6 +125,26 @@ class StepInfo:
 GraspFn = Callable[[float], dict[str, GraspMotion]]
 
 
+class _Frames:
+    """Grasp-frame motions as arrays (m grasps): P, V, W, A, AL (m, 3), Rg (m, 3, 3); see :class:`GraspMotion`."""
+
+    def __init__(self, m: int) -> None:
+        self.P, self.V, self.W, self.A, self.AL = (np.zeros((m, 3)) for _ in range(5))
+        self.Rg = np.zeros((m, 3, 3))
+
+    @classmethod
+    def of(cls, motions: dict[str, GraspMotion], names: tuple[str, ...]) -> "_Frames":
+        f = cls(len(names))
+        for k, n in enumerate(names):
+            g = motions[n]
+            f.P[k], f.Rg[k], f.V[k], f.W[k], f.A[k], f.AL[k] = g.p, g.Rg, g.v, g.w, g.a, g.al
+        return f
+
+    def motions(self, names: tuple[str, ...]) -> dict[str, GraspMotion]:
+        return {n: GraspMotion(self.P[k].copy(), self.Rg[k].copy(), self.V[k].copy(), self.W[k].copy(),
+                               self.A[k].copy(), self.AL[k].copy()) for k, n in enumerate(names)}
+
+
 class GeneralizedAlpha:
     """Fixed-step generalized-α integrator of one :class:`FEObject`.
 
@@ -147,118 +171,139 @@ class GeneralizedAlpha:
         self.tol, self.max_iter, self.reuse = tol, max_iter, reuse_iterations
         d = obj.dofs_per_node
         self.d = d
+        n, nd = obj.n_nodes, obj.ndof
         self.grasped = tuple(grasped)
-        self._grasp_dof_sets = [grasp_dofs(obj, n) for n in self.grasped]
+        self._grasp_dof_sets = [grasp_dofs(obj, g) for g in self.grasped]
         fixed = np.concatenate(self._grasp_dof_sets) if grasped else np.zeros(0, int)
-        self.fixed = np.sort(fixed)
-        self.free = np.setdiff1d(np.arange(obj.ndof), self.fixed)
+        self.fixed = np.sort(fixed).astype(np.int64)
+        self.free = np.setdiff1d(np.arange(nd), self.fixed).astype(np.int64)
+        self._fixed_order = np.argsort(fixed, kind="stable")       # grasp-order DOFs → sorted ``fixed``
+        # grasped nodes, concatenated in grasp order: node, grasp index, reference offset from the grasp point
+        nodes = [obj.grasp_nodes[g] for g in self.grasped]
+        self._gnodes = np.concatenate(nodes).astype(np.int64) if nodes else np.zeros(0, np.int64)
+        self._ggrasp = np.repeat(np.arange(len(nodes)), [a.size for a in nodes]).astype(np.int64)
+        self._goffsets = np.concatenate([[0], np.cumsum([a.size for a in nodes])]).astype(np.int64)
+        self._r0 = (obj.nodes0[self._gnodes] - np.array([obj.grasp_points[g] for g in self.grasped])[self._ggrasp]
+                    if nodes else np.zeros((0, 3)))
         self.f_gravity = obj.gravity_force(gravity)
         self.M = obj.M.tocsr()
-        self.Mff = self.M[self.free][:, self.free].tocsc()
-        if obj.dofs_per_node == 6:  # translational block only; rotations use the current J_w
-            keep = np.zeros(obj.ndof)
-            keep[obj.translation_dofs().ravel()] = 1.0
-            self.M_lin = (sp.diags(keep) @ self.M @ sp.diags(keep)).tocsr()
+        self.tdofs = obj.translation_dofs().ravel()
+        self.rdofs = (np.arange(n)[:, None] * d + 3 + np.arange(3)[None, :]).ravel() if d == 6 else None
+        self._M_tt = self.M[self.tdofs][:, self.tdofs].tocsr()
+        # the group's pattern: M, K, C and the Newton matrix share it
+        pat = obj.group.pattern
+        self.pattern = pat
+        rows = np.repeat(np.arange(nd), np.diff(pat.indptr))
+        cols = pat.indices.astype(np.int64)
+        self._M_data = pat.data_of(self.M, f"{obj.spec.name}: mass matrix")
+        if d == 6:   # translational block only; rotations use the current J_w
+            rot = (np.arange(nd) % 6) >= 3
+            self._M_lin = np.where(rot[rows] | rot[cols], 0.0, self._M_data)
+            blk = self.rdofs.reshape(-1, 3)
+            self._jw_pos = pat.positions(np.repeat(blk, 3, axis=1).ravel(), np.tile(blk, (1, 3)).ravel())
         else:
-            self.M_lin = self.M
-        self.J_body = obj.group.rotary_inertia_body() if d == 6 else None
+            self._M_lin = self._M_data
+        tperm = pat.positions(cols, rows)                          # data position of the transposed entry
+        ptr, ind, src = pat.submatrix(self.free, self.free)
+        self._ff = (ptr, ind, tperm[src])                          # CSC of A_ff = CSR of A_ffᵀ (symmetric pattern)
+        self._sub = {key: pat.submatrix(r, c) + (c.size,) for key, (r, c) in
+                     {"fG": (self.free, self.fixed), "GG": (self.fixed, self.fixed), "Gf": (self.fixed, self.free),
+                      "aG": (np.arange(nd), self.fixed)}.items()}
+        self._Mff = spla.splu(self._csc_ff(self._M_data))
+        self.J_body = np.ascontiguousarray(obj.group.rotary_inertia_body()) if d == 6 else _NO_R
         self.mat = obj.spec.material
+        self._K = np.empty(pat.nnz)
+        self._C = np.empty(pat.nnz)
         self._lu = None
         self._stale = False
         self._A = None
+        self._A_att = None
         self._schur = None
         self._KC_fixed = None
         self.factorizations = 0
-        n = obj.n_nodes
-        self.tdofs = obj.translation_dofs().ravel()
-        self.rdofs = (np.arange(n)[:, None] * d + 3 + np.arange(3)[None, :]).ravel() if d == 6 else None
         # round-off floor of the residual: forces come from positions, so |δf| ~ ε K |x|
         extent = max(float(np.abs(obj.nodes0).max()), 1.0)
         self.force_floor = 256 * np.finfo(float).eps * float(np.abs(obj.group.stiffness_matrix().diagonal()).max()) * extent
 
     # ---------------------------------------------------------------- helpers
+    def _csc_ff(self, data: np.ndarray) -> sp.csc_matrix:
+        ptr, ind, src = self._ff
+        return sp.csc_matrix((data[src], ind, ptr), shape=(self.free.size, self.free.size))
+
+    def _block(self, key: str, data: np.ndarray) -> sp.csr_matrix:
+        ptr, ind, src, ncol = self._sub[key]
+        return sp.csr_matrix((data[src], ind, ptr), shape=(ptr.size - 1, ncol))
+
     def _pack(self, lin: np.ndarray, ang: np.ndarray | None) -> np.ndarray:
-        out = np.zeros(self.obj.ndof)
-        out[self.tdofs] = lin.ravel()
-        if self.d == 6:
-            out[self.rdofs] = ang.ravel()
-        return out
+        """(ndof,) node-major packing of (N,3) translational and (for 6-DOF nodes) rotational fields."""
+        if self.d == 3:
+            return np.array(lin, float).ravel()
+        return np.concatenate([lin, ang], axis=1).ravel()
 
     def _unpack(self, vec: np.ndarray) -> tuple[np.ndarray, np.ndarray | None]:
-        lin = vec[self.tdofs].reshape(-1, 3)
-        ang = vec[self.rdofs].reshape(-1, 3) if self.d == 6 else None
-        return lin, ang
+        v = vec.reshape(-1, self.d)
+        return (v[:, :3].copy(), v[:, 3:].copy()) if self.d == 6 else (v.copy(), None)
+
+    def _rot(self, s: ObjectState) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        return (s.R, s.w, s.al) if self.d == 6 else (_NO_R, _NO_V, _NO_V)
 
     def _forces(self, s: ObjectState, f_ext: np.ndarray, tangent: bool = False):
         fi = self.obj.group.internal_forces(s.x, s.v, s.R, s.w, alpha=self.mat.alpha, beta=self.mat.beta,
                                             tangent=tangent)
         return fi.f_elastic + fi.f_damping - f_ext, fi
 
-    def _inertia(self, s: ObjectState) -> np.ndarray:
-        """M a (+ J_w α + ω × J_w ω on rotational DOFs)."""
-        if self.d == 3:
-            return self.M @ s.a.ravel()
-        out = self.M_lin @ self._pack(s.a, s.al)
-        Jw = np.einsum("nij,njk,nlk->nil", s.R, self.J_body, s.R)
-        mom = np.einsum("nij,nj->ni", Jw, s.al) + cross_rows(s.w, np.einsum("nij,nj->ni", Jw, s.w))
-        out[self.rdofs] = mom.ravel()
+    def _inertia(self, s: ObjectState, a_vec: np.ndarray | None = None) -> np.ndarray:
+        """M a (+ J_w α + ω × J_w ω on rotational DOFs) (``kernels.inertia_kernel``)."""
+        out = np.empty(self.obj.ndof)
+        R, w, al = self._rot(s)
+        pat = self.pattern
+        inertia_kernel(pat.indptr, pat.indices, self._M_lin, self._pack(s.a, s.al) if a_vec is None else a_vec,
+                       R, self.J_body, w, al, out)
         return out
 
-    def _apply_grasps(self, s: ObjectState, motions: dict[str, GraspMotion]) -> None:
-        """Set positions/velocities/accelerations (and orientations) of grasped nodes from their frames."""
-        for name in self.grasped:
-            gm = motions[name]
-            P0 = self.obj.grasp_points[name]
-            idx = self.obj.grasp_nodes[name]
-            r = (self.obj.nodes0[idx] - P0) @ gm.Rg.T
-            wr = r @ skew(gm.w).T  # ω × r for every row (np.cross is slow on small arrays)
-            s.x[idx] = gm.p + r
-            s.v[idx] = gm.v + wr
-            s.a[idx] = gm.a + r @ skew(gm.al).T + wr @ skew(gm.w).T
-            if self.d == 6:
-                s.R[idx] = gm.Rg
-                s.w[idx] = gm.w
-                s.al[idx] = gm.al
+    def _apply_grasps(self, s: ObjectState, f: _Frames, a_vec: np.ndarray) -> None:
+        """Set positions/velocities/accelerations (and orientations) of grasped nodes from their frames, and their
+        entries of the packed accelerations a_vec (``kernels.apply_grasps_kernel``)."""
+        R, w, al = self._rot(s)
+        apply_grasps_kernel(self._gnodes, self._ggrasp, self._r0, f.P, f.Rg, f.V, f.W, f.A, f.AL,
+                            s.x, R, s.v, w, s.a, al, a_vec)
 
-    def _factorize(self, s: ObjectState, fi) -> None:
-        """LU of the Newton matrix (1−α_m)M(+J_w) + (1−α_f)(γhC + βh²K) on the free DOFs."""
+    def _wrenches(self, s: ObjectState, r: np.ndarray, f: _Frames) -> np.ndarray:
+        """(m, 6) wrench [force; moment about the grasp point] of the residual r on each grasp's nodes."""
+        m = len(self.grasped)
+        out, rg = np.empty((m, 6)), np.empty((m, 6))
+        grasp_wrench_kernel(r, s.x, self._gnodes, self._goffsets, f.P, _NO_LAMBDA, out, out, out, rg)
+        return out
+
+    def _factorize(self, s: ObjectState, K: np.ndarray, C: np.ndarray) -> None:
+        """LU of the Newton matrix (1−α_m)M(+J_w) + (1−α_f)(γhC + βh²K) on the free DOFs (pattern data K, C)."""
         h = self.dt
-        A = (1 - self.am) * self.M_lin + (1 - self.af) * (self.gamma * h * fi.C + self.beta * h * h * fi.K)
+        A = (1 - self.am) * self._M_lin + (1 - self.af) * (self.gamma * h * C + self.beta * h * h * K)
         # columns of the grasped DOFs for attached grasps, which move with constant acceleration over the
         # step (x₁ = x₀ + h v₀ + ½h² ā, v₁ = v₀ + h ā): ∂r/∂ā = (1−α_m)M + (1−α_f)(hC + ½h²K)
-        A_att = (1 - self.am) * self.M_lin + (1 - self.af) * (h * fi.C + 0.5 * h * h * fi.K)
+        A_att = (1 - self.am) * self._M_lin + (1 - self.af) * (h * C + 0.5 * h * h * K)
         if self.d == 6:
             Jw = np.einsum("nij,njk,nlk->nil", s.R, self.J_body, s.R)
-            blk = self.rdofs.reshape(-1, 3)
-            rows = np.repeat(blk, 3, axis=1).ravel()
-            cols = np.tile(blk, (1, 3)).ravel()
-            Jw_mat = sp.csr_matrix(((1 - self.am) * Jw.ravel(), (rows, cols)), shape=A.shape)
-            A = A + Jw_mat
-            A_att = A_att + Jw_mat
-        A = A.tocsr()
-        self._lu = spla.splu(A[self.free][:, self.free].tocsc())
-        self._A = A
-        self._A_att = A_att.tocsc()[:, self.fixed].tocsr()
+            A[self._jw_pos] += (1 - self.am) * Jw.ravel()
+            A_att[self._jw_pos] += (1 - self.am) * Jw.ravel()
+        self._lu = spla.splu(self._csc_ff(A))
+        self._A, self._A_att = A, A_att
         # tangents restricted to the grasped columns, for the linear update of a resynchronized state
-        self._KC_fixed = (fi.K.tocsc()[:, self.fixed].tocsr(), fi.C.tocsc()[:, self.fixed].tocsr())
+        self._KC_fixed = (self._block("aG", K), self._block("aG", C))
         self._schur = None  # grasp Schur complement, rebuilt on demand for the new factorization
         self.factorizations += 1
 
-    def _grasp_map(self, s: ObjectState) -> np.ndarray:
-        """T (n_fixed, 6m): grasped-node DOF increments per grasp-frame increment [δp; δθ], current geometry."""
-        d = self.d
-        T = np.zeros((self.fixed.size, 6 * len(self.grasped)))
-        pos = {dof: i for i, dof in enumerate(self.fixed)}
-        for k, (name, dofs) in enumerate(zip(self.grasped, self._grasp_dof_sets)):
-            nodes = self.obj.grasp_nodes[name]
-            r = s.x[nodes] - s.frames[name].p
-            for j in range(nodes.size):
-                row = pos[dofs[j * d]]
-                T[row:row + 3, 6 * k:6 * k + 3] = np.eye(3)
-                T[row:row + 3, 6 * k + 3:6 * k + 6] = -skew(r[j])
-                if d == 6:
-                    T[row + 3:row + 6, 6 * k + 3:6 * k + 6] = np.eye(3)
-        return T
+    def _grasp_map(self, x: np.ndarray, P: np.ndarray) -> np.ndarray:
+        """T (n_fixed, 6m): grasped-node DOF increments per grasp-frame increment [δp; δθ] for node positions x
+        and grasp points P (m, 3)."""
+        m = len(self.grasped)
+        T = np.zeros((self.fixed.size, 6 * m))
+        o = 0
+        for k, name in enumerate(self.grasped):
+            Tk = grasp_transform(self.obj, name, x, P[k])
+            T[o:o + Tk.shape[0], 6 * k:6 * k + 6] = Tk
+            o += Tk.shape[0]
+        return T[self._fixed_order]
 
     def grasp_schur(self, s: ObjectState) -> tuple[np.ndarray, np.ndarray]:
         """(S_obj (6m,6m), X (n_free,6m)): the object's dynamic stiffness at the grasp coordinates for grasp
@@ -266,16 +311,17 @@ class GeneralizedAlpha:
         (A' = the grasp columns of the Newton matrix for that motion), and X = A_ff⁻¹ A'_fG T."""
         if self._A is None:
             _, fi = self._forces(s, self.f_gravity, tangent=True)
-            self._factorize(s, fi)
+            self._factorize(s, fi.K.data, fi.C.data)
+        return self._grasp_schur(s.x, _Frames.of(s.frames, self.grasped).P)
+
+    def _grasp_schur(self, x: np.ndarray, P: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """:meth:`grasp_schur` of the current factorization at node positions x and grasp points P (m, 3)."""
         if self._schur is None:
-            T = self._grasp_map(s)
-            A = self._A
-            AfG = self._A_att[self.free]
-            X = self._lu.solve(np.asarray((AfG @ T)))
-            AGG = self._A_att[self.fixed]
-            AGf = A[self.fixed][:, self.free]
-            S = T.T @ (AGG @ T) - T.T @ np.asarray(AGf @ X)
-            self._schur = (S, X, T, T.T @ AGf)
+            T = self._grasp_map(x, P)
+            X = self._lu.solve(np.asarray(self._block("fG", self._A_att) @ T))
+            AGf = self._block("Gf", self._A)
+            S = T.T @ (self._block("GG", self._A_att) @ T) - T.T @ np.asarray(AGf @ X)
+            self._schur = (S, X, T, np.asarray((AGf.T @ T).T))
         return self._schur[0], self._schur[1]
 
     # ---------------------------------------------------------------- public API
@@ -291,15 +337,15 @@ class GeneralizedAlpha:
             s.R = np.tile(np.eye(3), (n, 1, 1))
             s.w = np.zeros((n, 3)) if w is None else np.array(w, float)
             s.al = np.zeros((n, 3))
+        full = self._pack(s.a, s.al)
         if self.grasped:
-            self._apply_grasps(s, grasps(t))
+            self._apply_grasps(s, _Frames.of(grasps(t), self.grasped), full)
         g, _ = self._forces(s, self.f_gravity)
         # M a0 = −g with the grasped accelerations prescribed (rotary inertia at R = I is M's block)
-        full = self._pack(s.a, s.al)
         rhs = -g - self.M @ full
         if self.d == 6:  # gyroscopic moments ω × J ω (J_w = J_body at R = I)
             rhs[self.rdofs] -= np.cross(s.w, np.einsum("nij,nj->ni", self.J_body, s.w)).ravel()
-        full[self.free] += spla.splu(self.Mff).solve(rhs[self.free])
+        full[self.free] += self._Mff.solve(rhs[self.free])
         s.a, s.al = self._unpack(full)
         s.g = g
         return s
@@ -320,107 +366,96 @@ class GeneralizedAlpha:
         ``info.grasp_wrenches`` holds, per grasp, the α-weighted wrench the grasp exerts on the object
         [force; moment about the grasp point] (world axes) — minus the load the robot feels over the step.
         """
-        h, am, af = self.dt, self.am, self.af
+        h, am, af, d = self.dt, self.am, self.af, self.d
         t1 = s.t + h
-        fext1 = self.f_gravity + (f_ext(t1) if f_ext is not None else 0.0)
-        # Newton start: a_{n+1} extrapolated from a_n and a_{n−1} (a_n on the first step); the
-        # kinematic fields of ``new`` are rebuilt from it by _update_kinematics
-        new = ObjectState(t1, s.x, s.v, s.a, s.R, s.w, s.al)
-        a_vec = self._pack(s.a, s.al)
-        a_now = a_vec.copy()
-        if s.a_prev is not None:  # linear extrapolation of the acceleration: a better Newton start
-            a_vec = 2.0 * a_vec - s.a_prev
-        m = len(self.grasped)
+        fext1 = self.f_gravity + f_ext(t1) if f_ext is not None else self.f_gravity
+        n, nd, m = self.obj.n_nodes, self.obj.ndof, len(self.grasped)
+        new = ObjectState(t1, np.empty((n, 3)), np.empty((n, 3)), np.empty((n, 3)))
+        if d == 6:
+            new.R, new.w, new.al = np.empty((n, 3, 3)), np.empty((n, 3)), np.empty((n, 3))
+        R0, w0, al0 = self._rot(s)
+        R1, w1, al1 = self._rot(new)
+        # Newton start: a_{n+1} extrapolated from a_n and a_{n−1} (a_n on the first step)
+        a_now = self._pack(s.a, s.al)
+        a_vec = 2.0 * a_now - s.a_prev if s.a_prev is not None else a_now.copy()
+        names = self.grasped
         if attached is not None:
             if s.frames is None:
                 raise ValueError("attached grasps need the grasp frames in the state (ObjectState.frames)")
-            a_g = np.array([np.concatenate([s.frames[n].a, s.frames[n].al]) for n in self.grasped])
-            Lam = [np.asarray(attached[n].Lambda, float) for n in self.grasped]
-            force = np.array([attached[n].force for n in self.grasped], float)
-            motions = self._frames_constant_acceleration(s.frames, a_g)
+            f0 = _Frames.of(s.frames, names)
+            a_g = np.concatenate([f0.A, f0.AL], axis=1)
+            Lam = np.array([attached[g].Lambda for g in names], float).reshape(m, 6, 6)
+            force = np.array([attached[g].force for g in names], float).reshape(m, 6)
+            f = _Frames(m)
+            frames_constant_acceleration_kernel(f0.P, f0.Rg, f0.V, f0.W, a_g, h, f.P, f.Rg, f.V, f.W, f.A, f.AL)
+            Lam_blocks = np.zeros((6 * m, 6 * m))
+            for k in range(m):
+                Lam_blocks[6 * k:6 * k + 6, 6 * k:6 * k + 6] = Lam[k]
+            S_inv, S_of = None, None
         else:
-            motions = grasps(t1) if self.grasped else {}
+            f = _Frames.of(grasps(t1), names) if m else _Frames(0)
+            Lam = _NO_LAMBDA
+            a_g = force = np.zeros((m, 6))
         refact = False
-        it = 0
         g_old = s.g
         inertia_old = s.inertia if s.inertia is not None else self._inertia(s)
         scale = max(np.abs(fext1).max(), np.abs(inertia_old).max(), 1e-12)
         if attached is not None:
             scale = max(scale, np.abs(force).max())
-        wrenches = np.zeros((m, 6))
+        tol = max(self.tol * scale, self.force_floor)
+        f_el, f_d, g1, r, inertia_new = (np.empty(nd) for _ in range(5))
+        wrenches, rg = np.zeros((m, 6)), np.zeros((m, 6))
+        pat, group, mat, free = self.pattern, self.obj.group, self.mat, self.free
+        empty = np.empty(0)
         for it in range(1, self.max_iter + 1):
-            self._update_kinematics(s, new, a_vec)
-            if self.grasped:
-                self._apply_grasps(new, motions)
-                new.frames = motions
-                a_vec = self._pack(new.a, new.al)
+            newmark_update_kernel(s.x, R0, s.v, s.a, w0, al0, a_vec, h, self.gamma, self.beta,
+                                  new.x, R1, new.v, new.a, w1, al1)
+            if m:
+                apply_grasps_kernel(self._gnodes, self._ggrasp, self._r0, f.P, f.Rg, f.V, f.W, f.A, f.AL,
+                                    new.x, R1, new.v, w1, new.a, al1, a_vec)
             # refresh the factorization on first use, after a slow previous step, and every
             # ``reuse`` iterations of a step that does not converge on the current one
             refresh = self._lu is None or it % (self.reuse + 1) == 0 or (it == 1 and self._stale)
-            g1, fi = self._forces(new, fext1, tangent=refresh)
-            inertia_new = self._inertia(new)
-            r = (1 - am) * inertia_new + am * inertia_old + (1 - af) * g1 + af * g_old
-            rf = r[self.free]
-            for k in range(m):
-                wrenches[k] = self._grasp_wrench(new, r, k, motions[self.grasped[k]].p)
-            res = np.abs(rf).max() if rf.size else 0.0
-            if attached is not None:
-                rg = np.array([Lam[k] @ a_g[k] - force[k] + wrenches[k] for k in range(m)])
-                res = max(res, np.abs(rg).max())
-            if res <= max(self.tol * scale, self.force_floor):
+            group.forces_into(new.x, R1, new.v, w1, mat.alpha, mat.beta, refresh, f_el, f_d,
+                              self._K if refresh else empty, self._C if refresh else empty)
+            inertia_kernel(pat.indptr, pat.indices, self._M_lin, a_vec, R1, self.J_body, w1, al1, inertia_new)
+            res = ga_residual_kernel(inertia_new, inertia_old, f_el, f_d, fext1, g_old, am, af, free, g1, r)
+            if m:
+                res = max(res, grasp_wrench_kernel(r, new.x, self._gnodes, self._goffsets, f.P, Lam, a_g, force,
+                                                   wrenches, rg))
+            if res <= tol:
                 break
             if not np.isfinite(res):
                 raise FloatingPointError(f"generalized-α diverged at t={t1:.4f} s (non-finite residual)")
             if refresh:
-                self._factorize(new, fi)
+                self._factorize(new, self._K, self._C)
                 refact = True
+            rf = r[free]
             if attached is None:
-                a_vec[self.free] -= self._lu.solve(rf)
+                a_vec[free] -= self._lu.solve(rf)
             else:
-                S_obj, X = self.grasp_schur(new)
-                TtAGf = self._schur[3]
-                S = S_obj + block_diag(*Lam)
+                S_obj, X = self._grasp_schur(new.x, f.P)
+                if S_of is not S_obj:       # S = S_obj + diag(Λ_k): once per step and factorization
+                    S_inv, S_of = np.linalg.inv(S_obj + Lam_blocks), S_obj
                 y = self._lu.solve(rf)
-                d_g = np.linalg.solve(S, rg.ravel() - TtAGf @ y)
-                a_vec[self.free] -= y - X @ d_g
+                d_g = S_inv @ (rg.ravel() - self._schur[3] @ y)
+                a_vec[free] -= y - X @ d_g
                 a_g = a_g - d_g.reshape(m, 6)
-                motions = self._frames_constant_acceleration(s.frames, a_g)
-            new.a, new.al = self._unpack(a_vec)
+                frames_constant_acceleration_kernel(f0.P, f0.Rg, f0.V, f0.W, a_g, h, f.P, f.Rg, f.V, f.W, f.A,
+                                                    f.AL)
         else:
             raise FloatingPointError(f"generalized-α Newton did not converge in {self.max_iter} iterations "
                                      f"at t={t1:.4f} s (residual {res:.3e})")
+        if m:
+            new.frames = f.motions(names)
         new.g = g1
         new.inertia = inertia_new
         new.a_prev = a_now
         self._stale = it > self.reuse  # slow convergence: refresh the factorization next step
         info = StepInfo(it, refact)
-        for k, name in enumerate(self.grasped):
+        for k, name in enumerate(names):
             info.grasp_wrenches[name] = wrenches[k].copy()
         return new, info
-
-    def _grasp_wrench(self, s: ObjectState, r: np.ndarray, k: int, p: np.ndarray) -> np.ndarray:
-        """Wrench [force; moment about p] of the residual on grasp k's nodes: what the grasp exerts."""
-        f_nodes = r[self._grasp_dof_sets[k]].reshape(-1, self.d)
-        pts = s.x[self.obj.grasp_nodes[self.grasped[k]]]
-        force = f_nodes[:, :3].sum(axis=0)
-        moment = cross_rows(pts - p, f_nodes[:, :3]).sum(axis=0)
-        if self.d == 6:
-            moment += f_nodes[:, 3:].sum(axis=0)
-        return np.concatenate([force, moment])
-
-    def _frames_constant_acceleration(self, frames: dict[str, GraspMotion], a_g: np.ndarray
-                                      ) -> dict[str, GraspMotion]:
-        """Grasp-frame motions at t_{n+1} for a constant acceleration a_g (m, 6) over the step — how the
-        robot integrates under a load held over the step: p₁ = p₀ + h v₀ + ½h² a, v₁ = v₀ + h a,
-        R₁ = exp([h ω₀ + ½h² α]×) R₀, ω₁ = ω₀ + h α."""
-        h = self.dt
-        out = {}
-        for k, name in enumerate(self.grasped):
-            f = frames[name]
-            a, al = a_g[k, :3].copy(), a_g[k, 3:].copy()
-            out[name] = GraspMotion(f.p + h * f.v + 0.5 * h * h * a, pin.exp3(h * f.w + 0.5 * h * h * al) @ f.Rg,
-                                    f.v + h * a, f.w + h * al, a, al)
-        return out
 
     def resync_grasps(self, s: ObjectState, frames: dict[str, GraspMotion]) -> ObjectState:
         """State ``s`` with the grasp frames (and their nodes) moved to ``frames`` (pose and twist; the
@@ -431,17 +466,22 @@ class GeneralizedAlpha:
                       al=None if s.al is None else s.al.copy())
         new.frames = {n: GraspMotion(frames[n].p, frames[n].Rg, frames[n].v, frames[n].w,
                                      s.frames[n].a, s.frames[n].al) for n in self.grasped}
-        self._apply_grasps(new, new.frames)
+        a_vec = self._pack(new.a, new.al)
+        self._apply_grasps(new, _Frames.of(new.frames, self.grasped), a_vec)
         if self._KC_fixed is None or s.g is None:
             new.g, _ = self._forces(new, self.f_gravity)
         else:
             # the grasped nodes moved by δ (≈ the co-simulation's prediction error, far below the
             # deformation scale): first-order update g + K δu + C δv with the last tangents, exact to O(δ²)
-            du = self._pack(new.x - s.x, None if self.d == 3 else _rotvec(np.einsum("nij,nkj->nik", new.R, s.R)))
-            dv = self._pack(new.v - s.v, None if self.d == 3 else new.w - s.w)
+            gn = self._gnodes
+            du = new.x[gn] - s.x[gn]
+            dv = new.v[gn] - s.v[gn]
+            if self.d == 6:
+                du = np.concatenate([du, _rotvec(np.einsum("nij,nkj->nik", new.R[gn], s.R[gn]))], axis=1)
+                dv = np.concatenate([dv, new.w[gn] - s.w[gn]], axis=1)
             K, C = self._KC_fixed
-            new.g = s.g + K @ du[self.fixed] + C @ dv[self.fixed]
-        new.inertia = self._inertia(new)
+            new.g = s.g + K @ du.ravel()[self._fixed_order] + C @ dv.ravel()[self._fixed_order]
+        new.inertia = self._inertia(new, a_vec)
         return new
 
     def static_state(self, frames: dict[str, GraspMotion], t: float = 0.0, tol: float = 1e-10,
@@ -458,7 +498,8 @@ class GeneralizedAlpha:
             s.al = np.zeros((n, 3))
         rest = {k: GraspMotion(f.p, f.Rg, np.zeros(3), np.zeros(3), np.zeros(3), np.zeros(3))
                 for k, f in frames.items()}
-        self._apply_grasps(s, rest)
+        fr = _Frames.of(rest, self.grasped)
+        self._apply_grasps(s, fr, self._pack(s.a, s.al))
         s.frames = rest
         scale = max(np.abs(self.f_gravity).max(), 1e-12)
         for _ in range(max_iter):
@@ -477,24 +518,12 @@ class GeneralizedAlpha:
                                      f"iterations (residual {np.abs(g[self.free]).max():.3e} N)")
         s.g = g
         s.inertia = np.zeros(obj.ndof)
-        return s, {name: self._grasp_wrench(s, g, k, rest[name].p) for k, name in enumerate(self.grasped)}
-
-    def _update_kinematics(self, s: ObjectState, new: ObjectState, a_vec: np.ndarray) -> None:
-        """Newmark updates of positions/velocities (and rotations) from a_{n+1}."""
-        h, gam, bet = self.dt, self.gamma, self.beta
-        a1, al1 = self._unpack(a_vec)
-        new.a = a1
-        new.x = s.x + h * s.v + h * h * ((0.5 - bet) * s.a + bet * a1)
-        new.v = s.v + h * ((1 - gam) * s.a + gam * a1)
-        if self.d == 6:
-            new.al = al1
-            dth = h * s.w + h * h * ((0.5 - bet) * s.al + bet * al1)
-            new.R = np.einsum("nij,njk->nik", rotation_exp(dth), s.R)
-            new.w = s.w + h * ((1 - gam) * s.al + gam * al1)
+        W = self._wrenches(s, g, fr)
+        return s, {name: W[k].copy() for k, name in enumerate(self.grasped)}
 
     # ---------------------------------------------------------------- diagnostics
     def kinetic_energy(self, s: ObjectState) -> float:
-        ke = 0.5 * s.v.ravel() @ (self.M[self.tdofs][:, self.tdofs] @ s.v.ravel())
+        ke = 0.5 * s.v.ravel() @ (self._M_tt @ s.v.ravel())
         if self.d == 6:
             Jw = np.einsum("nij,njk,nlk->nil", s.R, self.J_body, s.R)
             ke += 0.5 * np.einsum("ni,nij,nj->", s.w, Jw, s.w)
@@ -502,8 +531,7 @@ class GeneralizedAlpha:
 
     def momentum(self, s: ObjectState, about: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray]:
         """Linear [kg m/s] and angular momentum [kg m²/s] about ``about`` (default origin)."""
-        Mt = self.M[self.tdofs][:, self.tdofs]
-        pv = (Mt @ s.v.ravel()).reshape(-1, 3)  # nodal momenta (consistent mass: exact for linear fields)
+        pv = (self._M_tt @ s.v.ravel()).reshape(-1, 3)  # nodal momenta (consistent mass: exact for linear fields)
         o = np.zeros(3) if about is None else about
         L = np.cross(s.x - o, pv).sum(axis=0)
         if self.d == 6:

@@ -21,7 +21,6 @@ import scipy.sparse as sp
 import scipy.sparse.linalg as spla
 
 from mm_dynamics.errors import ConfigError
-from mm_dynamics.geometry import skew
 
 from .model import FEObject
 
@@ -32,19 +31,22 @@ def grasp_dofs(obj: FEObject, name: str) -> np.ndarray:
     return (obj.grasp_nodes[name][:, None] * d + np.arange(d)[None, :]).ravel()
 
 
-def grasp_transform(obj: FEObject, name: str, x: np.ndarray | None = None) -> np.ndarray:
-    """T (n_grasp_dofs, 6) with δu_G = T [δp; δθ] about positions ``x`` (default: reference)."""
+def grasp_transform(obj: FEObject, name: str, x: np.ndarray | None = None, p: np.ndarray | None = None
+                    ) -> np.ndarray:
+    """T (n_grasp_dofs, 6) with δu_G = T [δp; δθ] about node positions ``x`` (N, 3) and grasp point ``p`` (3,)
+    (default: the reference ones): δu_i = δp − [r_i]× δθ with r_i = x_i − p (and δθ_i = δθ for 6-DOF nodes)."""
     x = obj.nodes0 if x is None else x
-    nodes = obj.grasp_nodes[name]
+    p = obj.grasp_points[name] if p is None else p
+    r = x[obj.grasp_nodes[name]] - p
     d = obj.dofs_per_node
-    P = obj.grasp_points[name]
-    T = np.zeros((nodes.size * d, 6))
-    for k, i in enumerate(nodes):
-        T[k * d:k * d + 3, :3] = np.eye(3)
-        T[k * d:k * d + 3, 3:] = -skew(x[i] - P)  # δθ × r = −[r]× δθ
-        if d == 6:
-            T[k * d + 3:k * d + 6, 3:] = np.eye(3)
-    return T
+    T = np.zeros((r.shape[0], d, 6))
+    T[:, 0, 0] = T[:, 1, 1] = T[:, 2, 2] = 1.0
+    T[:, 0, 4], T[:, 0, 5] = r[:, 2], -r[:, 1]          # −[r]× (δθ × r = −[r]× δθ)
+    T[:, 1, 3], T[:, 1, 5] = -r[:, 2], r[:, 0]
+    T[:, 2, 3], T[:, 2, 4] = r[:, 1], -r[:, 0]
+    if d == 6:
+        T[:, 3, 3] = T[:, 4, 4] = T[:, 5, 5] = 1.0
+    return T.reshape(-1, 6)
 
 
 @dataclass

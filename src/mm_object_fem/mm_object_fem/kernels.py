@@ -6,7 +6,7 @@ from __future__ import annotations
 
 import math
 
-from mm_dynamics.kernels import _OPTS, _f8_1, _f8_2  # sets NUMBA_CACHE_DIR before numba is imported
+from mm_dynamics.kernels import _OPTS, _f8_1, _f8_2, _i8_1  # sets NUMBA_CACHE_DIR before numba is imported
 
 import numba  # noqa: E402
 import numpy as np  # noqa: E402
@@ -136,19 +136,125 @@ def _jinv_coeffs(t):
 
 @numba.njit(**_OPTS)
 def _jl_inv(th, c, J):
-    """Inverse left Jacobian T_s⁻¹(θ) = I − ½ S(θ) + c S(θ)² into J (3 × 3): δθ = T_s⁻¹ δw for δR = S(δw) R."""
+    """Inverse left Jacobian T_s⁻¹(θ) = I − ½ S(θ) + c S(θ)² into J (3 × 3): δθ = T_s⁻¹ δw for δR = S(δw) R
+    (S(θ)² = θ θᵀ − |θ|² I)."""
     a, b, d = th[0], th[1], th[2]
-    S = np.array([[0.0, -d, b], [d, 0.0, -a], [-b, a, 0.0]])
+    tt = a * a + b * b + d * d
     for i in range(3):
         for j in range(3):
-            acc = 0.0
-            for k in range(3):
-                acc += S[i, k] * S[k, j]
-            J[i, j] = (1.0 if i == j else 0.0) - 0.5 * S[i, j] + c * acc
+            J[i, j] = c * th[i] * th[j]
+        J[i, i] += 1.0 - c * tt
+    J[0, 1] += 0.5 * d
+    J[1, 0] -= 0.5 * d
+    J[0, 2] -= 0.5 * b
+    J[2, 0] += 0.5 * b
+    J[1, 2] += 0.5 * a
+    J[2, 1] -= 0.5 * a
 
 
 _f8_3 = numba.float64[:, :, ::1]
 _f8_4 = numba.float64[:, :, :, ::1]
+
+
+@numba.njit(**_OPTS)
+def _beam_element_kinematics(e, x, R, seg, y0, frames0, lengths0, Ma, Mb, V, M3, SC, p, Om, B, Bl):
+    """Co-rotational kinematics of beam element e into V (10, 3), M3 (5, 3, 3), SC (7,), p (7,), Om (3, 12),
+    B, Bl (7, 12) (the per-element rows of :func:`beam_kinematics_kernel`); False for a zero current length."""
+    ia, ib = seg[e, 0], seg[e, 1]
+    xa, xb = V[0], V[1]
+    r1, r2, r3 = V[2], V[3], V[4]
+    qa, qb, q = V[5], V[6], V[7]
+    tha, thb = V[8], V[9]
+    Rr, Ta, Tb, Jia, Jib = M3[0], M3[1], M3[2], M3[3], M3[4]
+    for i in range(3):
+        xa[i], xb[i] = x[ia, i], x[ib, i]
+    d0, d1, d2 = xb[0] - xa[0], xb[1] - xa[1], xb[2] - xa[2]
+    l = math.sqrt(d0 * d0 + d1 * d1 + d2 * d2)
+    if not l > 0.0:
+        return False
+    r1[0], r1[1], r1[2] = d0 / l, d1 / l, d2 / l
+    for i in range(3):
+        sa = sb = 0.0
+        for j in range(3):
+            sa += R[ia, i, j] * y0[e, j]
+            sb += R[ib, i, j] * y0[e, j]
+        qa[i], qb[i] = sa, sb
+        q[i] = 0.5 * (sa + sb)
+    r3[0] = r1[1] * q[2] - r1[2] * q[1]
+    r3[1] = r1[2] * q[0] - r1[0] * q[2]
+    r3[2] = r1[0] * q[1] - r1[1] * q[0]
+    n3 = math.sqrt(r3[0] * r3[0] + r3[1] * r3[1] + r3[2] * r3[2])
+    r3[0], r3[1], r3[2] = r3[0] / n3, r3[1] / n3, r3[2] / n3
+    r2[0] = r3[1] * r1[2] - r3[2] * r1[1]
+    r2[1] = r3[2] * r1[0] - r3[0] * r1[2]
+    r2[2] = r3[0] * r1[1] - r3[1] * r1[0]
+    for i in range(3):
+        Rr[i, 0], Rr[i, 1], Rr[i, 2] = r1[i], r2[i], r3[i]
+    for i in range(3):
+        for j in range(3):
+            sa = sb = 0.0
+            for k in range(3):
+                sa += R[ia, i, k] * frames0[e, k, j]
+                sb += R[ib, i, k] * frames0[e, k, j]
+            Ta[i, j], Tb[i, j] = sa, sb
+    for i in range(3):
+        for j in range(3):
+            sa = sb = 0.0
+            for k in range(3):
+                sa += Rr[k, i] * Ta[k, j]
+                sb += Rr[k, i] * Tb[k, j]
+            Ma[i, j], Mb[i, j] = sa, sb
+    _log_so3(Ma, tha)
+    _log_so3(Mb, thb)
+    q1 = r1[0] * q[0] + r1[1] * q[1] + r1[2] * q[2]
+    q2 = r2[0] * q[0] + r2[1] * q[1] + r2[2] * q[2]
+    il = 1.0 / l
+    Om[:, :] = 0.0
+    for i in range(3):
+        Om[1, i] = r3[i] * il
+        Om[1, 6 + i] = -r3[i] * il
+        Om[2, i] = -r2[i] * il
+        Om[2, 6 + i] = r2[i] * il
+    ratio = q1 / q2
+    for c in range(12):
+        Om[0, c] = ratio * Om[1, c]
+    h2 = 2.0 * q2
+    Om[0, 3] += (qa[1] * r3[2] - qa[2] * r3[1]) / h2
+    Om[0, 4] += (qa[2] * r3[0] - qa[0] * r3[2]) / h2
+    Om[0, 5] += (qa[0] * r3[1] - qa[1] * r3[0]) / h2
+    Om[0, 9] += (qb[1] * r3[2] - qb[2] * r3[1]) / h2
+    Om[0, 10] += (qb[2] * r3[0] - qb[0] * r3[2]) / h2
+    Om[0, 11] += (qb[0] * r3[1] - qb[1] * r3[0]) / h2
+    B[:, :] = 0.0
+    for i in range(3):
+        B[0, i] = -r1[i]
+        B[0, 6 + i] = r1[i]
+        for j in range(3):
+            B[1 + i, 3 + j] = Rr[j, i]
+            B[4 + i, 9 + j] = Rr[j, i]
+    for i in range(3):
+        for c in range(12):
+            B[1 + i, c] -= Om[i, c]
+            B[4 + i, c] -= Om[i, c]
+    ta = math.sqrt(tha[0] * tha[0] + tha[1] * tha[1] + tha[2] * tha[2])
+    tb = math.sqrt(thb[0] * thb[0] + thb[1] * thb[1] + thb[2] * thb[2])
+    ca, dca = _jinv_coeffs(ta)
+    cb, dcb = _jinv_coeffs(tb)
+    _jl_inv(tha, ca, Jia)
+    _jl_inv(thb, cb, Jib)
+    SC[0], SC[1], SC[2], SC[3], SC[4], SC[5], SC[6] = l, q1, q2, ca, cb, dca, dcb
+    p[0] = l - lengths0[e]
+    for i in range(3):
+        p[1 + i], p[4 + i] = tha[i], thb[i]
+    for c in range(12):
+        Bl[0, c] = B[0, c]
+        for i in range(3):
+            sa = sb = 0.0
+            for k in range(3):
+                sa += Jia[i, k] * B[1 + k, c]
+                sb += Jib[i, k] * B[4 + k, c]
+            Bl[1 + i, c], Bl[4 + i, c] = sa, sb
+    return True
 
 
 @numba.njit(numba.int64(_f8_2, _f8_3, numba.int64[:, ::1], _f8_2, _f8_3, _f8_1,
@@ -168,104 +274,555 @@ def beam_kinematics_kernel(x, R, seg, y0, frames0, lengths0, V, M3, SC, p, Om, B
     Ma = np.empty((3, 3))
     Mb = np.empty((3, 3))
     for e in range(E):
-        ia, ib = seg[e, 0], seg[e, 1]
-        xa, xb = V[e, 0], V[e, 1]
-        r1, r2, r3 = V[e, 2], V[e, 3], V[e, 4]
-        qa, qb, q = V[e, 5], V[e, 6], V[e, 7]
-        tha, thb = V[e, 8], V[e, 9]
-        Rr, Ta, Tb, Jia, Jib = M3[e, 0], M3[e, 1], M3[e, 2], M3[e, 3], M3[e, 4]
-        for i in range(3):
-            xa[i], xb[i] = x[ia, i], x[ib, i]
-        d0, d1, d2 = xb[0] - xa[0], xb[1] - xa[1], xb[2] - xa[2]
-        l = math.sqrt(d0 * d0 + d1 * d1 + d2 * d2)
-        if not l > 0.0:
+        if not _beam_element_kinematics(e, x, R, seg, y0, frames0, lengths0, Ma, Mb, V[e], M3[e], SC[e], p[e],
+                                        Om[e], B[e], Bl[e]):
             return e + 1
-        r1[0], r1[1], r1[2] = d0 / l, d1 / l, d2 / l
-        for i in range(3):
-            sa = sb = 0.0
-            for j in range(3):
-                sa += R[ia, i, j] * y0[e, j]
-                sb += R[ib, i, j] * y0[e, j]
-            qa[i], qb[i] = sa, sb
-            q[i] = 0.5 * (sa + sb)
-        r3[0] = r1[1] * q[2] - r1[2] * q[1]
-        r3[1] = r1[2] * q[0] - r1[0] * q[2]
-        r3[2] = r1[0] * q[1] - r1[1] * q[0]
-        n3 = math.sqrt(r3[0] * r3[0] + r3[1] * r3[1] + r3[2] * r3[2])
-        r3[0], r3[1], r3[2] = r3[0] / n3, r3[1] / n3, r3[2] / n3
-        r2[0] = r3[1] * r1[2] - r3[2] * r1[1]
-        r2[1] = r3[2] * r1[0] - r3[0] * r1[2]
-        r2[2] = r3[0] * r1[1] - r3[1] * r1[0]
-        for i in range(3):
-            Rr[i, 0], Rr[i, 1], Rr[i, 2] = r1[i], r2[i], r3[i]
-        for i in range(3):
-            for j in range(3):
-                sa = sb = 0.0
-                for k in range(3):
-                    sa += R[ia, i, k] * frames0[e, k, j]
-                    sb += R[ib, i, k] * frames0[e, k, j]
-                Ta[i, j], Tb[i, j] = sa, sb
-        for i in range(3):
-            for j in range(3):
-                sa = sb = 0.0
-                for k in range(3):
-                    sa += Rr[k, i] * Ta[k, j]
-                    sb += Rr[k, i] * Tb[k, j]
-                Ma[i, j], Mb[i, j] = sa, sb
-        _log_so3(Ma, tha)
-        _log_so3(Mb, thb)
-        q1 = r1[0] * q[0] + r1[1] * q[1] + r1[2] * q[2]
-        q2 = r2[0] * q[0] + r2[1] * q[1] + r2[2] * q[2]
-        il = 1.0 / l
-        Om[e, :, :] = 0.0
-        for i in range(3):
-            Om[e, 1, i] = r3[i] * il
-            Om[e, 1, 6 + i] = -r3[i] * il
-            Om[e, 2, i] = -r2[i] * il
-            Om[e, 2, 6 + i] = r2[i] * il
-        ratio = q1 / q2
-        for c in range(12):
-            Om[e, 0, c] = ratio * Om[e, 1, c]
-        h2 = 2.0 * q2
-        Om[e, 0, 3] += (qa[1] * r3[2] - qa[2] * r3[1]) / h2
-        Om[e, 0, 4] += (qa[2] * r3[0] - qa[0] * r3[2]) / h2
-        Om[e, 0, 5] += (qa[0] * r3[1] - qa[1] * r3[0]) / h2
-        Om[e, 0, 9] += (qb[1] * r3[2] - qb[2] * r3[1]) / h2
-        Om[e, 0, 10] += (qb[2] * r3[0] - qb[0] * r3[2]) / h2
-        Om[e, 0, 11] += (qb[0] * r3[1] - qb[1] * r3[0]) / h2
-        B[e, :, :] = 0.0
-        for i in range(3):
-            B[e, 0, i] = -r1[i]
-            B[e, 0, 6 + i] = r1[i]
-            for j in range(3):
-                B[e, 1 + i, 3 + j] = Rr[j, i]
-                B[e, 4 + i, 9 + j] = Rr[j, i]
-        for i in range(3):
-            for c in range(12):
-                B[e, 1 + i, c] -= Om[e, i, c]
-                B[e, 4 + i, c] -= Om[e, i, c]
-        ta = math.sqrt(tha[0] * tha[0] + tha[1] * tha[1] + tha[2] * tha[2])
-        tb = math.sqrt(thb[0] * thb[0] + thb[1] * thb[1] + thb[2] * thb[2])
-        ca, dca = _jinv_coeffs(ta)
-        cb, dcb = _jinv_coeffs(tb)
-        _jl_inv(tha, ca, Jia)
-        _jl_inv(thb, cb, Jib)
-        SC[e, 0], SC[e, 1], SC[e, 2], SC[e, 3], SC[e, 4], SC[e, 5], SC[e, 6] = l, q1, q2, ca, cb, dca, dcb
-        p[e, 0] = l - lengths0[e]
-        for i in range(3):
-            p[e, 1 + i], p[e, 4 + i] = tha[i], thb[i]
-        for c in range(12):
-            Bl[e, 0, c] = B[e, 0, c]
-            for i in range(3):
-                sa = sb = 0.0
-                for k in range(3):
-                    sa += Jia[i, k] * B[e, 1 + k, c]
-                    sb += Jib[i, k] * B[e, 4 + k, c]
-                Bl[e, 1 + i, c], Bl[e, 4 + i, c] = sa, sb
     return 0
 
 
-KERNELS = (beam_von_mises_kernel, tet_von_mises_kernel, beam_kinematics_kernel)
+@numba.njit(**_OPTS)
+def _cross_cols(a, A, out):
+    """out (3, k) = a × each column of A (3, k)."""
+    for c in range(A.shape[1]):
+        A0, A1, A2 = A[0, c], A[1, c], A[2, c]
+        out[0, c] = a[1] * A2 - a[2] * A1
+        out[1, c] = a[2] * A0 - a[0] * A2
+        out[2, c] = a[0] * A1 - a[1] * A0
+
+
+@numba.njit(**_OPTS)
+def _dh_dtheta(th, m, c, dc, H):
+    """H (3, 3) = ∂(T_s⁻ᵀ(θ) m)/∂θ at fixed m (Battini & Pacoste 2002, K_h):
+    −½ S(m) + c (θ·m I + θ mᵀ − 2 m θᵀ) + (c'/t) (θ (θ·m) − |θ|² m) θᵀ."""
+    tm = th[0] * m[0] + th[1] * m[1] + th[2] * m[2]
+    tt = th[0] * th[0] + th[1] * th[1] + th[2] * th[2]
+    for i in range(3):
+        ttm = th[i] * tm - tt * m[i]
+        for j in range(3):
+            H[i, j] = c * (th[i] * m[j] - 2.0 * m[i] * th[j]) + dc * ttm * th[j]
+        H[i, i] += c * tm
+    H[0, 1] += 0.5 * m[2]
+    H[1, 0] -= 0.5 * m[2]
+    H[0, 2] -= 0.5 * m[1]
+    H[2, 0] += 0.5 * m[1]
+    H[1, 2] += 0.5 * m[0]
+    H[2, 1] -= 0.5 * m[0]
+
+
+@numba.njit(**_OPTS)
+def _beam_geometric_tangent(V, M3, SC, B, Om, fl, K):
+    """K (12, 12) += Bᵀ K_h B + K_m: the derivative of f_g = Bᵀ B_aᵀ f_l through B_a (T_s⁻ᵀ) and B at fixed
+    f_l (``elements.beam``, consistent tangent).  K_m: variation of B at fixed (N, m_a, m_b) with
+    f_u2 = N r₁ + [r₁ × M_w + (M₁ q₁/q₂) r₃]/l, f_u1 = −f_u2, f_wi = R_r m_i − (M₁/(2 q₂)) q_i × r₃,
+    M_w = R_r (m_a + m_b), M₁ = r₁·M_w."""
+    xa, xb, r1, r2, r3, qa, qb, q, tha, thb = V[0], V[1], V[2], V[3], V[4], V[5], V[6], V[7], V[8], V[9]
+    Rr, Jia, Jib = M3[0], M3[3], M3[4]
+    l, q1, q2, ca, cb, dca, dcb = SC[0], SC[1], SC[2], SC[3], SC[4], SC[5], SC[6]
+    N = fl[0]
+    ma, mb = np.empty(3), np.empty(3)
+    for i in range(3):
+        ma[i] = Jia[0, i] * fl[1] + Jia[1, i] * fl[2] + Jia[2, i] * fl[3]
+        mb[i] = Jib[0, i] * fl[4] + Jib[1, i] * fl[5] + Jib[2, i] * fl[6]
+    # K_h pulled back with B: Bᵀ Kh B, Kh blocks (1:4, 1:4) = H_a T_s⁻¹(θ̄_a), (4:7, 4:7) = H_b T_s⁻¹(θ̄_b)
+    H, Kh = np.empty((3, 3)), np.zeros((7, 7))
+    for blk in range(2):
+        o = 1 + 3 * blk
+        if blk == 0:
+            _dh_dtheta(tha, fl[1:4], ca, dca, H)
+            Ji = Jia
+        else:
+            _dh_dtheta(thb, fl[4:7], cb, dcb, H)
+            Ji = Jib
+        for i in range(3):
+            for j in range(3):
+                Kh[o + i, o + j] = H[i, 0] * Ji[0, j] + H[i, 1] * Ji[1, j] + H[i, 2] * Ji[2, j]
+    KhB = np.zeros((7, 12))
+    for i in range(1, 7):
+        for c in range(12):
+            acc = 0.0
+            for k in range(1, 7):
+                acc += Kh[i, k] * B[k, c]
+            KhB[i, c] = acc
+    for r in range(12):
+        for c in range(12):
+            acc = 0.0
+            for k in range(1, 7):
+                acc += B[k, r] * KhB[k, c]
+            K[r, c] += acc
+    # K_m
+    il = 1.0 / l
+    Aw = np.empty((3, 12))
+    for i in range(3):
+        for c in range(12):
+            Aw[i, c] = Rr[i, 0] * Om[0, c] + Rr[i, 1] * Om[1, c] + Rr[i, 2] * Om[2, c]
+    A_r1 = np.zeros((3, 12))
+    for i in range(3):
+        for j in range(3):
+            pij = ((1.0 if i == j else 0.0) - r1[i] * r1[j]) * il
+            A_r1[i, j] = -pij
+            A_r1[i, 6 + j] = pij
+    A_qw = np.empty((3, 12))
+    _cross_cols(q, Aw, A_qw)
+    for o, qi in ((3, qa), (9, qb)):            # − ½ S(q_i) on the node's spin columns
+        A_qw[0, o + 1] += 0.5 * qi[2]
+        A_qw[0, o + 2] -= 0.5 * qi[1]
+        A_qw[1, o + 0] -= 0.5 * qi[2]
+        A_qw[1, o + 2] += 0.5 * qi[0]
+        A_qw[2, o + 0] += 0.5 * qi[1]
+        A_qw[2, o + 1] -= 0.5 * qi[0]
+    A_q1, A_q2 = np.empty(12), np.empty(12)
+    for c in range(12):
+        A_q1[c] = r1[0] * A_qw[0, c] + r1[1] * A_qw[1, c] + r1[2] * A_qw[2, c]
+        A_q2[c] = r2[0] * A_qw[0, c] + r2[1] * A_qw[1, c] + r2[2] * A_qw[2, c]
+    Mv, Mw = np.empty(3), np.empty(3)
+    for i in range(3):
+        Mv[i] = ma[i] + mb[i]
+    for i in range(3):
+        Mw[i] = Rr[i, 0] * Mv[0] + Rr[i, 1] * Mv[1] + Rr[i, 2] * Mv[2]
+    M1 = Mv[0]
+    g = np.empty(3)
+    g[0] = r1[1] * Mw[2] - r1[2] * Mw[1] + (M1 * q1 / q2) * r3[0]
+    g[1] = r1[2] * Mw[0] - r1[0] * Mw[2] + (M1 * q1 / q2) * r3[1]
+    g[2] = r1[0] * Mw[1] - r1[1] * Mw[0] + (M1 * q1 / q2) * r3[2]
+    r3Aw, t1, t2, t3 = np.empty((3, 12)), np.empty((3, 12)), np.empty((3, 12)), np.empty((3, 12))
+    _cross_cols(r3, Aw, r3Aw)
+    _cross_cols(Mw, A_r1, t1)
+    _cross_cols(Mw, Aw, t2)
+    _cross_cols(r1, t2, t3)
+    dfu2 = np.empty((3, 12))
+    for i in range(3):
+        for c in range(12):
+            Ll = (-r1[c] if c < 3 else (r1[c - 6] if 6 <= c < 9 else 0.0))
+            dfu2[i, c] = (N * A_r1[i, c] - (t1[i, c] + t3[i, c]) * il - g[i] * Ll * il * il
+                          + (M1 / l) * r3[i] * (A_q1[c] / q2 - (q1 / (q2 * q2)) * A_q2[c])
+                          - (M1 * q1 / (q2 * l)) * r3Aw[i, c])
+    for i in range(3):
+        for c in range(12):
+            K[i, c] -= dfu2[i, c]
+            K[6 + i, c] += dfu2[i, c]
+    half = M1 / (2.0 * q2)
+    Rm, qxr3 = np.empty(3), np.empty(3)
+    for o, qi, mi in ((3, qa, ma), (9, qb, mb)):
+        for i in range(3):
+            Rm[i] = Rr[i, 0] * mi[0] + Rr[i, 1] * mi[1] + Rr[i, 2] * mi[2]
+        qxr3[0] = qi[1] * r3[2] - qi[2] * r3[1]
+        qxr3[1] = qi[2] * r3[0] - qi[0] * r3[2]
+        qxr3[2] = qi[0] * r3[1] - qi[1] * r3[0]
+        _cross_cols(Rm, Aw, t1)
+        _cross_cols(qi, r3Aw, t2)
+        for i in range(3):
+            for c in range(12):
+                K[o + i, c] += (-t1[i, c] + (M1 / (2.0 * q2 * q2)) * qxr3[i] * A_q2[c] + half * t2[i, c])
+        # r3 × (−q_i × δw_i): − half S(r3) S(q_i) = − half (q_i r3ᵀ − (r3·q_i) I) on the node's spin columns
+        for i in range(3):
+            for j in range(3):
+                ss = qi[i] * r3[j] - (r3[0] * qi[0] + r3[1] * qi[1] + r3[2] * qi[2] if i == j else 0.0)
+                K[o + i, o + j] -= half * ss
+
+
+@numba.njit(numba.int64(_f8_2, _f8_3, _f8_2, _f8_2, numba.int64[:, ::1], _f8_2, _f8_3, _f8_1, _f8_3, _f8_1, _f8_2,
+                        numba.float64, numba.float64, numba.int64, numba.int32[:, :, ::1],
+                        _f8_1, _f8_1, _f8_1, _f8_1), **_OPTS)
+def beam_forces_kernel(x, R, v, w, seg, y0, frames0, lengths0, K7, m_e, rot_diag_e, alpha, beta, level, scatter,
+                       f_el, f_d, K_data, C_data):
+    """Co-rotational elastic and damping forces of every beam element, assembled (``elements.beam`` documents the
+    formulation), and with ``level`` ≥ 1 their tangents into the CSR data arrays of the group's pattern
+    (``scatter`` (E, 12, 12): data position of each element-matrix entry).
+
+    Per element, with the kinematics of :func:`_beam_element_kinematics`: f_l = K_l p, f_e = B_lᵀ f_l;
+    damping on the co-rotated deformation rate, f_d = β B_lᵀ K_l (B_l v_e) + α Pᵀ M_e P v_e (P v_e: the nodal
+    velocities minus the element's rigid field, mean node velocity + w_r × (x − x_c), w_r = R_r Ω v_e; M_e the
+    translational consistent mass and the nodal rotary inertias T_i diag(J) T_iᵀ); level 1: K = B_lᵀ K_l B_l,
+    level 2: + the geometric part (:func:`_beam_geometric_tangent`); C = β B_lᵀ K_l B_l + α Pᵀ M_e P.
+    x, v, w (N, 3) [m, m/s, rad/s], R (N, 3, 3); f_el, f_d (6N,) [N, N m] overwritten; K_data, C_data
+    overwritten when level ≥ 1.  Returns 0, or e + 1 for the first element of zero current length."""
+    E = seg.shape[0]
+    f_el[:] = 0.0
+    f_d[:] = 0.0
+    if level > 0:
+        K_data[:] = 0.0
+        C_data[:] = 0.0
+    Ma, Mb = np.empty((3, 3)), np.empty((3, 3))
+    V, M3, SC, p = np.empty((10, 3)), np.empty((5, 3, 3)), np.empty(7), np.empty(7)
+    Om, B, Bl = np.empty((3, 12)), np.empty((7, 12)), np.empty((7, 12))
+    fl, fe, vg, bv, kbv = np.empty(7), np.empty(12), np.empty(12), np.empty(7), np.empty(7)
+    Aw, Pv, y, Pi = np.empty((3, 12)), np.empty(12), np.empty(12), np.empty((12, 12))
+    KB, Ke, Ce, Me = np.empty((7, 12)), np.empty((12, 12)), np.empty((12, 12)), np.empty((12, 12))
+    P, MP = np.empty((12, 12)), np.empty((12, 12))
+    wr, xc, rb = np.empty(3), np.empty(3), np.empty(3)
+    for e in range(E):
+        if not _beam_element_kinematics(e, x, R, seg, y0, frames0, lengths0, Ma, Mb, V, M3, SC, p, Om, B, Bl):
+            return e + 1
+        ia, ib = seg[e, 0], seg[e, 1]
+        K7e = K7[e]
+        for i in range(7):
+            acc = 0.0
+            for j in range(7):
+                acc += K7e[i, j] * p[j]
+            fl[i] = acc
+        for c in range(12):
+            acc = 0.0
+            for i in range(7):
+                acc += Bl[i, c] * fl[i]
+            fe[c] = acc
+        for i in range(3):
+            vg[i], vg[3 + i], vg[6 + i], vg[9 + i] = v[ia, i], w[ia, i], v[ib, i], w[ib, i]
+        for c in range(12):
+            y[c] = 0.0
+        if beta != 0.0:                           # β B_lᵀ K_l (B_l v_e)
+            for i in range(7):
+                acc = 0.0
+                for c in range(12):
+                    acc += Bl[i, c] * vg[c]
+                bv[i] = acc
+            for i in range(7):
+                acc = 0.0
+                for j in range(7):
+                    acc += K7e[i, j] * bv[j]
+                kbv[i] = beta * acc
+            for c in range(12):
+                acc = 0.0
+                for i in range(7):
+                    acc += Bl[i, c] * kbv[i]
+                y[c] = acc
+        me = m_e[e]
+        if alpha != 0.0 or level > 0:
+            Rr = M3[0]
+            for i in range(3):
+                for c in range(12):
+                    Aw[i, c] = Rr[i, 0] * Om[0, c] + Rr[i, 1] * Om[1, c] + Rr[i, 2] * Om[2, c]
+            for i in range(3):
+                xc[i] = 0.5 * (V[0, i] + V[1, i])
+            # element mass: translational consistent blocks m/3, m/6; rotary T_i diag(J) T_iᵀ
+            Me[:, :] = 0.0
+            for a in range(2):
+                for b in range(2):
+                    mab = me / 3.0 if a == b else me / 6.0
+                    for i in range(3):
+                        Me[6 * a + i, 6 * b + i] = mab
+                T = M3[1 + a]
+                for i in range(3):
+                    for j in range(3):
+                        acc = 0.0
+                        for k in range(3):
+                            acc += T[i, k] * rot_diag_e[e, k] * T[j, k]
+                        Me[6 * a + 3 + i, 6 * a + 3 + j] = acc
+        if alpha != 0.0:                          # α Pᵀ M_e P v_e
+            for i in range(3):
+                acc = 0.0
+                for c in range(12):
+                    acc += Aw[i, c] * vg[c]
+                wr[i] = acc
+            for a in range(2):
+                o = 6 * a
+                for i in range(3):
+                    rb[i] = V[a, i] - xc[i]
+                Pv[o + 0] = vg[o + 0] - 0.5 * (vg[0] + vg[6]) - (wr[1] * rb[2] - wr[2] * rb[1])
+                Pv[o + 1] = vg[o + 1] - 0.5 * (vg[1] + vg[7]) - (wr[2] * rb[0] - wr[0] * rb[2])
+                Pv[o + 2] = vg[o + 2] - 0.5 * (vg[2] + vg[8]) - (wr[0] * rb[1] - wr[1] * rb[0])
+                for i in range(3):
+                    Pv[o + 3 + i] = vg[o + 3 + i] - wr[i]
+            for r in range(12):
+                acc = 0.0
+                for c in range(12):
+                    acc += Me[r, c] * Pv[c]
+                fe_r = alpha * acc
+                Pi[0, r] = fe_r                   # scratch row: z = α M_e P v_e
+            # Pᵀ z = z − Πᵀ z; Πᵀ z = ½(z_ta + z_tb) on both translations + Awᵀ Σ_i (r_i × z_ti + z_ri)
+            for i in range(3):
+                wr[i] = 0.0
+            for a in range(2):
+                o = 6 * a
+                for i in range(3):
+                    rb[i] = V[a, i] - xc[i]
+                z0, z1, z2 = Pi[0, o], Pi[0, o + 1], Pi[0, o + 2]
+                wr[0] += rb[1] * z2 - rb[2] * z1 + Pi[0, o + 3]
+                wr[1] += rb[2] * z0 - rb[0] * z2 + Pi[0, o + 4]
+                wr[2] += rb[0] * z1 - rb[1] * z0 + Pi[0, o + 5]
+            for c in range(12):
+                acc = Aw[0, c] * wr[0] + Aw[1, c] * wr[1] + Aw[2, c] * wr[2]
+                if c < 3:
+                    acc += 0.5 * (Pi[0, c] + Pi[0, 6 + c])
+                elif 6 <= c < 9:
+                    acc += 0.5 * (Pi[0, c - 6] + Pi[0, c])
+                y[c] += Pi[0, c] - acc
+        for c in range(12):
+            dof = 6 * (ia if c < 6 else ib) + (c % 6)
+            f_el[dof] += fe[c]
+            f_d[dof] += y[c]
+        if level == 0:
+            continue
+        # tangents: K_l B_l, material part B_lᵀ K_l B_l
+        for i in range(7):
+            for c in range(12):
+                acc = 0.0
+                for j in range(7):
+                    acc += K7e[i, j] * Bl[j, c]
+                KB[i, c] = acc
+        for r in range(12):
+            for c in range(12):
+                acc = 0.0
+                for i in range(7):
+                    acc += Bl[i, r] * KB[i, c]
+                Ke[r, c] = acc
+                Ce[r, c] = beta * acc
+        if level == 2:
+            _beam_geometric_tangent(V, M3, SC, B, Om, fl, Ke)
+        if alpha != 0.0:                          # α Pᵀ M_e P, P = I − Π
+            Pi[:, :] = 0.0
+            for a in range(2):
+                o = 6 * a
+                for i in range(3):
+                    rb[i] = V[a, i] - xc[i]
+                for i in range(3):
+                    Pi[o + i, i] += 0.5
+                    Pi[o + i, 6 + i] += 0.5
+                for c in range(12):
+                    Pi[o + 0, c] -= rb[1] * Aw[2, c] - rb[2] * Aw[1, c]
+                    Pi[o + 1, c] -= rb[2] * Aw[0, c] - rb[0] * Aw[2, c]
+                    Pi[o + 2, c] -= rb[0] * Aw[1, c] - rb[1] * Aw[0, c]
+                    for i in range(3):
+                        Pi[o + 3 + i, c] = Aw[i, c]
+            for r in range(12):
+                for c in range(12):
+                    P[r, c] = (1.0 if r == c else 0.0) - Pi[r, c]
+            for r in range(12):
+                for c in range(12):
+                    acc = 0.0
+                    for k in range(12):
+                        acc += Me[r, k] * P[k, c]
+                    MP[r, c] = acc
+            for r in range(12):
+                for c in range(12):
+                    acc = 0.0
+                    for k in range(12):
+                        acc += P[k, r] * MP[k, c]
+                    Ce[r, c] += alpha * acc
+        sc = scatter[e]
+        for r in range(12):
+            for c in range(12):
+                K_data[sc[r, c]] += Ke[r, c]
+                C_data[sc[r, c]] += Ce[r, c]
+    return 0
+
+
+# ----------------------------------------------------------------------------------------------------------------
+# SO(3) and the generalized-α integrator's node loops (``dynamics.GeneralizedAlpha``)
+# ----------------------------------------------------------------------------------------------------------------
+
+@numba.njit(**_OPTS)
+def _exp_so3(t0, t1, t2, E):
+    """Rodrigues: E (3, 3) = exp(S(θ)) = I + s S + c S², s = sin|θ|/|θ|, c = (1 − cos|θ|)/|θ|² (series below
+    1e-8 rad), S² = θ θᵀ − |θ|² I."""
+    tt = t0 * t0 + t1 * t1 + t2 * t2
+    ang = math.sqrt(tt)
+    if ang < 1e-8:
+        s, c = 1.0 - tt / 6.0, 0.5 - tt / 24.0
+    else:
+        s, c = math.sin(ang) / ang, (1.0 - math.cos(ang)) / tt
+    E[0, 0] = 1.0 + c * (t0 * t0 - tt)
+    E[1, 1] = 1.0 + c * (t1 * t1 - tt)
+    E[2, 2] = 1.0 + c * (t2 * t2 - tt)
+    E[0, 1] = -s * t2 + c * t0 * t1
+    E[1, 0] = s * t2 + c * t0 * t1
+    E[0, 2] = s * t1 + c * t0 * t2
+    E[2, 0] = -s * t1 + c * t0 * t2
+    E[1, 2] = -s * t0 + c * t1 * t2
+    E[2, 1] = s * t0 + c * t1 * t2
+
+
+@numba.njit(**_OPTS)
+def _rotate_left(E, R0, R1):
+    """R1 (3, 3) = E R0."""
+    for i in range(3):
+        for j in range(3):
+            R1[i, j] = E[i, 0] * R0[0, j] + E[i, 1] * R0[1, j] + E[i, 2] * R0[2, j]
+
+
+@numba.njit(numba.void(_f8_2, _f8_3), **_OPTS)
+def so3_exp_kernel(theta, out):
+    """out (n, 3, 3) = exp(S(θ_i)) for rotation vectors θ (n, 3) [rad] (Rodrigues, :func:`_exp_so3`)."""
+    for i in range(theta.shape[0]):
+        _exp_so3(theta[i, 0], theta[i, 1], theta[i, 2], out[i])
+
+
+@numba.njit(numba.void(_f8_2, _f8_3, _f8_2, _f8_2, _f8_2, _f8_2, _f8_1, numba.float64, numba.float64,
+                       numba.float64, _f8_2, _f8_3, _f8_2, _f8_2, _f8_2, _f8_2), **_OPTS)
+def newmark_update_kernel(x0, R0, v0, a0, w0, al0, a_vec, h, gamma, beta, x1, R1, v1, a1, w1, al1):
+    """Newmark updates of node i from the packed accelerations a_vec (N d,) at t + h (d = 3 or 6 DOFs per node):
+    x₁ = x₀ + h v₀ + h²((½ − β) a₀ + β a₁), v₁ = v₀ + h((1 − γ) a₀ + γ a₁); for d = 6 the spatial rotation form
+    Δθ = h ω₀ + h²((½ − β) α₀ + β α₁), R₁ = exp(S(Δθ)) R₀, ω₁ = ω₀ + h((1 − γ) α₀ + γ α₁).  Units SI, world
+    axes; the rotation arrays are empty for d = 3."""
+    N = x0.shape[0]
+    d = a_vec.size // N
+    E = np.empty((3, 3))
+    th = np.empty(3)
+    for i in range(N):
+        o = d * i
+        for k in range(3):
+            a = a_vec[o + k]
+            a1[i, k] = a
+            x1[i, k] = x0[i, k] + h * v0[i, k] + h * h * ((0.5 - beta) * a0[i, k] + beta * a)
+            v1[i, k] = v0[i, k] + h * ((1.0 - gamma) * a0[i, k] + gamma * a)
+        if d == 6:
+            for k in range(3):
+                al = a_vec[o + 3 + k]
+                al1[i, k] = al
+                th[k] = h * w0[i, k] + h * h * ((0.5 - beta) * al0[i, k] + beta * al)
+                w1[i, k] = w0[i, k] + h * ((1.0 - gamma) * al0[i, k] + gamma * al)
+            _exp_so3(th[0], th[1], th[2], E)
+            _rotate_left(E, R0[i], R1[i])
+
+
+@numba.njit(numba.void(_i8_1, _i8_1, _f8_2, _f8_2, _f8_3, _f8_2, _f8_2, _f8_2, _f8_2,
+                       _f8_2, _f8_3, _f8_2, _f8_2, _f8_2, _f8_2, _f8_1), **_OPTS)
+def apply_grasps_kernel(nodes, grasp, r0, P, Rg, V, W, A, AL, x, R, v, w, a, al, a_vec):
+    """Grasped nodes follow their grasp frame rigidly: node j of grasp k (nodes[j], grasp[j] = k) at reference
+    offset r0[j] from the grasp point gets r = R_g r0, x = p + r, v = v_g + ω × r, a = a_g + α × r + ω × (ω × r)
+    and, with 6-DOF nodes, R = R_g, ω, α of the frame; its packed accelerations in a_vec are set to match.
+    Frames: P, V, W, A, AL (m, 3) [m, m/s, rad/s, m/s², rad/s²], Rg (m, 3, 3), world axes."""
+    N = x.shape[0]
+    d = a_vec.size // N
+    r = np.empty(3)
+    wr = np.empty(3)
+    for j in range(nodes.size):
+        n, k = nodes[j], grasp[j]
+        for i in range(3):
+            r[i] = Rg[k, i, 0] * r0[j, 0] + Rg[k, i, 1] * r0[j, 1] + Rg[k, i, 2] * r0[j, 2]
+        om, alk = W[k], AL[k]
+        wr[0] = om[1] * r[2] - om[2] * r[1]
+        wr[1] = om[2] * r[0] - om[0] * r[2]
+        wr[2] = om[0] * r[1] - om[1] * r[0]
+        a[n, 0] = A[k, 0] + (alk[1] * r[2] - alk[2] * r[1]) + (om[1] * wr[2] - om[2] * wr[1])
+        a[n, 1] = A[k, 1] + (alk[2] * r[0] - alk[0] * r[2]) + (om[2] * wr[0] - om[0] * wr[2])
+        a[n, 2] = A[k, 2] + (alk[0] * r[1] - alk[1] * r[0]) + (om[0] * wr[1] - om[1] * wr[0])
+        for i in range(3):
+            x[n, i] = P[k, i] + r[i]
+            v[n, i] = V[k, i] + wr[i]
+            a_vec[d * n + i] = a[n, i]
+        if d == 6:
+            for i in range(3):
+                w[n, i] = om[i]
+                al[n, i] = alk[i]
+                a_vec[d * n + 3 + i] = alk[i]
+                for c in range(3):
+                    R[n, i, c] = Rg[k, i, c]
+
+
+@numba.njit(numba.void(numba.int32[::1], numba.int32[::1], _f8_1, _f8_1, _f8_3, _f8_3, _f8_2, _f8_2, _f8_1),
+            **_OPTS)
+def inertia_kernel(indptr, indices, M_lin, a_vec, R, J_body, w, al, out):
+    """out = M a (+ J_w α + ω × J_w ω on the rotational DOFs of 6-DOF nodes, J_w = R J_body Rᵀ) [N, N m]:
+    the inertia forces of the object at packed accelerations a_vec; M_lin (CSR data of the pattern
+    indptr/indices) is the mass matrix with its rotational rows and columns zeroed for 6-DOF nodes."""
+    n = a_vec.size
+    for i in range(n):
+        acc = 0.0
+        for p in range(indptr[i], indptr[i + 1]):
+            acc += M_lin[p] * a_vec[indices[p]]
+        out[i] = acc
+    N = w.shape[0]
+    if N == 0:
+        return
+    Jw = np.empty((3, 3))
+    RJ = np.empty((3, 3))
+    for i in range(N):
+        Ri, Ji = R[i], J_body[i]
+        for r in range(3):
+            for c in range(3):
+                RJ[r, c] = Ri[r, 0] * Ji[0, c] + Ri[r, 1] * Ji[1, c] + Ri[r, 2] * Ji[2, c]
+        for r in range(3):
+            for c in range(3):
+                Jw[r, c] = RJ[r, 0] * Ri[c, 0] + RJ[r, 1] * Ri[c, 1] + RJ[r, 2] * Ri[c, 2]
+        w0, w1, w2 = w[i, 0], w[i, 1], w[i, 2]
+        h0 = Jw[0, 0] * w0 + Jw[0, 1] * w1 + Jw[0, 2] * w2
+        h1 = Jw[1, 0] * w0 + Jw[1, 1] * w1 + Jw[1, 2] * w2
+        h2 = Jw[2, 0] * w0 + Jw[2, 1] * w1 + Jw[2, 2] * w2
+        o = 6 * i + 3
+        out[o] = Jw[0, 0] * al[i, 0] + Jw[0, 1] * al[i, 1] + Jw[0, 2] * al[i, 2] + (w1 * h2 - w2 * h1)
+        out[o + 1] = Jw[1, 0] * al[i, 0] + Jw[1, 1] * al[i, 1] + Jw[1, 2] * al[i, 2] + (w2 * h0 - w0 * h2)
+        out[o + 2] = Jw[2, 0] * al[i, 0] + Jw[2, 1] * al[i, 1] + Jw[2, 2] * al[i, 2] + (w0 * h1 - w1 * h0)
+
+
+@numba.njit(numba.float64(_f8_1, _f8_1, _f8_1, _f8_1, _f8_1, _f8_1, numba.float64, numba.float64, _i8_1,
+                          _f8_1, _f8_1), **_OPTS)
+def ga_residual_kernel(inertia1, inertia0, f_el, f_d, f_ext, g0, alpha_m, alpha_f, free, g1, r):
+    """Generalized-α residual r = (1 − α_m) I₁ + α_m I₀ + (1 − α_f) g₁ + α_f g₀ with g₁ = f_el + f_d − f_ext
+    (into g1 and r, (ndof,) [N, N m]); returns max |r| over the free DOFs."""
+    for i in range(r.size):
+        g = f_el[i] + f_d[i] - f_ext[i]
+        g1[i] = g
+        r[i] = (1.0 - alpha_m) * inertia1[i] + alpha_m * inertia0[i] + (1.0 - alpha_f) * g + alpha_f * g0[i]
+    res = 0.0
+    for j in range(free.size):
+        a = abs(r[free[j]])
+        if a > res or a != a:
+            res = a
+    return res
+
+
+@numba.njit(numba.float64(_f8_1, _f8_2, _i8_1, _i8_1, _f8_2, _f8_3, _f8_2, _f8_2, _f8_2, _f8_2), **_OPTS)
+def grasp_wrench_kernel(r, x, nodes, offsets, P, Lam, a_g, force, wrench, rg):
+    """Wrench of the residual r on each grasp's nodes (nodes[offsets[k]:offsets[k+1]]): wrench[k] = [Σ f; Σ (x − p_k)
+    × f (+ Σ nodal moments for 6-DOF nodes)] (world axes, about the grasp point P[k]) — what the grasp exerts on
+    the object.  With attached grasps (Lam (m, 6, 6) non-empty) also the grasp bodies' residual
+    rg[k] = Λ_k ā_k − force_k + wrench_k; returns max |rg| (0 without)."""
+    N = x.shape[0]
+    d = r.size // N
+    m = offsets.size - 1
+    res = 0.0
+    for k in range(m):
+        for c in range(6):
+            wrench[k, c] = 0.0
+        for j in range(offsets[k], offsets[k + 1]):
+            n = nodes[j]
+            f0, f1, f2 = r[d * n], r[d * n + 1], r[d * n + 2]
+            q0, q1, q2 = x[n, 0] - P[k, 0], x[n, 1] - P[k, 1], x[n, 2] - P[k, 2]
+            wrench[k, 0] += f0
+            wrench[k, 1] += f1
+            wrench[k, 2] += f2
+            wrench[k, 3] += q1 * f2 - q2 * f1
+            wrench[k, 4] += q2 * f0 - q0 * f2
+            wrench[k, 5] += q0 * f1 - q1 * f0
+            if d == 6:
+                wrench[k, 3] += r[d * n + 3]
+                wrench[k, 4] += r[d * n + 4]
+                wrench[k, 5] += r[d * n + 5]
+        if Lam.shape[0] > 0:
+            for i in range(6):
+                acc = 0.0
+                for c in range(6):
+                    acc += Lam[k, i, c] * a_g[k, c]
+                rg[k, i] = acc - force[k, i] + wrench[k, i]
+                a = abs(rg[k, i])
+                if a > res or a != a:
+                    res = a
+    return res
+
+
+@numba.njit(numba.void(_f8_2, _f8_3, _f8_2, _f8_2, _f8_2, numba.float64, _f8_2, _f8_3, _f8_2, _f8_2, _f8_2, _f8_2),
+            **_OPTS)
+def frames_constant_acceleration_kernel(P0, Rg0, V0, W0, a_g, h, P, Rg, V, W, A, AL):
+    """Grasp-frame motions at t + h for constant accelerations a_g (m, 6) = [a; α] over the step (how a robot
+    integrates under a load held over the step): p = p₀ + h v₀ + ½h² a, R = exp(S(h ω₀ + ½h² α)) R₀,
+    v = v₀ + h a, ω = ω₀ + h α, and A, AL = a, α.  SI units, world axes."""
+    E = np.empty((3, 3))
+    for k in range(P0.shape[0]):
+        for i in range(3):
+            a, al = a_g[k, i], a_g[k, 3 + i]
+            P[k, i] = P0[k, i] + h * V0[k, i] + 0.5 * h * h * a
+            V[k, i] = V0[k, i] + h * a
+            W[k, i] = W0[k, i] + h * al
+            A[k, i] = a
+            AL[k, i] = al
+        _exp_so3(h * W0[k, 0] + 0.5 * h * h * a_g[k, 3], h * W0[k, 1] + 0.5 * h * h * a_g[k, 4],
+                 h * W0[k, 2] + 0.5 * h * h * a_g[k, 5], E)
+        _rotate_left(E, Rg0[k], Rg[k])
+
+
+KERNELS = (beam_von_mises_kernel, tet_von_mises_kernel, beam_kinematics_kernel, beam_forces_kernel, so3_exp_kernel,
+           newmark_update_kernel, apply_grasps_kernel, inertia_kernel, ga_residual_kernel, grasp_wrench_kernel,
+           frames_constant_acceleration_kernel)
 
 if __name__ == "__main__":   # make venv: compile (or load) every kernel into the cache
     from mm_dynamics.kernels import print_cache_report

@@ -47,7 +47,7 @@ def _build_mesh(spec: ObjectSpec):
 
 
 def _section(spec: ObjectSpec):
-    from .elements.beam import CircularSection, RectangularSection, TubeSection
+    from .elements.sections import CircularSection, RectangularSection, TubeSection
 
     p = spec.mesh.params
     if p["shape"] == "rectangle":

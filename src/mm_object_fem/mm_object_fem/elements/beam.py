@@ -61,206 +61,13 @@ from dataclasses import dataclass
 import numpy as np
 import scipy.sparse as sp
 
-from mm_dynamics.geometry import cross_rows
-
-from ..kernels import SECTION_RECTANGLE, SECTION_ROUND, beam_kinematics_kernel, beam_von_mises_kernel
+from ..assembly import Pattern
+from ..kernels import beam_forces_kernel, beam_kinematics_kernel, beam_von_mises_kernel
 from .base import InternalForces
 
 _NO_GRADIENT = np.zeros((0, 8))
 
-__all__ = ["RectangularSection", "CircularSection", "TubeSection", "CorotationalBeams"]
-
-
-# ----------------------------------------------------------------------------------------------
-# Sections
-# ----------------------------------------------------------------------------------------------
-
-def _positive(name: str, value: float) -> float:
-    value = float(value)
-    if not np.isfinite(value) or value <= 0.0:
-        raise ValueError(f"section {name}: must be a finite number > 0 (got {value!r})")
-    return value
-
-
-@dataclass(frozen=True)
-class RectangularSection:
-    """Solid rectangle: ``width`` [m] along the element's local y (horizontal for a horizontal beam),
-    ``height`` [m] along local z (vertical).
-
-    Properties (SI): ``area`` A [m²], ``Iy`` = ∫z² dA = w h³/12 [m⁴] (bending in the local x-z plane,
-    i.e. vertical deflection of a horizontal beam), ``Iz`` = ∫y² dA = h w³/12 [m⁴], ``J`` St Venant
-    torsion constant [m⁴], ``c_y`` = w/2, ``c_z`` = h/2 [m] max-stress fiber distances.
-
-    J and the peak torsional shear use the exact St Venant series of Timoshenko & Goodier (1970,
-    §109), with long side b and short side t (b ≥ t), summed over odd n until converged (n ≤ 59):
-
-        J      = (b t³/3) [1 − (192/π⁵)(t/b) Σ tanh(nπb/2t)/n⁵]
-        τ_max  = (T t/J) [1 − (8/π²) Σ 1/(n² cosh(nπb/2t))]     (mid-point of the long sides)
-
-    (square: J = 0.1406 t⁴, τ_max = T/(0.208 t³); Roark's closed fit
-    J ≈ b t³ [1/3 − 0.21 (t/b)(1 − (t/b)⁴/12)] agrees to < 0.5 %).
-    """
-
-    width: float
-    height: float
-
-    def __post_init__(self):
-        object.__setattr__(self, "width", _positive("width", self.width))
-        object.__setattr__(self, "height", _positive("height", self.height))
-
-    @property
-    def area(self) -> float:
-        return self.width * self.height
-
-    @property
-    def Iy(self) -> float:
-        return self.width * self.height ** 3 / 12.0
-
-    @property
-    def Iz(self) -> float:
-        return self.height * self.width ** 3 / 12.0
-
-    @property
-    def c_y(self) -> float:
-        return 0.5 * self.width
-
-    @property
-    def c_z(self) -> float:
-        return 0.5 * self.height
-
-    def _series(self):
-        b, t = max(self.width, self.height), min(self.width, self.height)
-        n = np.arange(1, 60, 2, dtype=float)
-        arg = n * np.pi * b / (2.0 * t)
-        s_j = np.sum(np.tanh(arg) / n ** 5)
-        # 1/cosh underflows harmlessly to 0 for large arguments
-        with np.errstate(over="ignore"):
-            s_t = np.sum(1.0 / (n ** 2 * np.cosh(arg)))
-        J = b * t ** 3 / 3.0 * (1.0 - 192.0 / np.pi ** 5 * (t / b) * s_j)
-        tau_per_T = t / J * (1.0 - 8.0 / np.pi ** 2 * s_t)
-        return J, tau_per_T
-
-    @property
-    def J(self) -> float:
-        return float(self._series()[0])
-
-    @property
-    def torsion_stress_per_torque(self) -> float:
-        """τ_max / T [1/m³]: peak St Venant shear stress per unit torque."""
-        return float(self._series()[1])
-
-    def shear_coefficient(self, poisson: float) -> float:
-        """Cowper (1966) shear coefficient κ = 10(1+ν)/(12+11ν) (same for both planes)."""
-        return 10.0 * (1.0 + poisson) / (12.0 + 11.0 * poisson)
-
-    def stress_kernel_params(self) -> tuple[int, float, float, float]:
-        """(kind, 1/A, c_y/I_z, c_z/I_y) for ``kernels.beam_von_mises_kernel``: the peak |σ| over the four
-        corners (±c_y, ±c_z) is |N|/A + |M_y| c_z/I_y + |M_z| c_y/I_z (exact for linear beam theory: one corner
-        always has all three terms of the same sign)."""
-        return SECTION_RECTANGLE, 1.0 / self.area, self.c_y / self.Iz, self.c_z / self.Iy
-
-
-@dataclass(frozen=True)
-class TubeSection:
-    """Circular tube, ``outer`` and ``inner`` radii [m] (0 ≤ inner < outer; inner = 0 is a solid bar).
-
-    A = π(r_o² − r_i²), I_y = I_z = π(r_o⁴ − r_i⁴)/4, J = π(r_o⁴ − r_i⁴)/2 (exact for circular
-    sections), c_y = c_z = r_o, τ_max = T r_o / J.
-    """
-
-    outer: float
-    inner: float = 0.0
-
-    def __post_init__(self):
-        object.__setattr__(self, "outer", _positive("outer radius", self.outer))
-        inner = float(self.inner)
-        if not np.isfinite(inner) or inner < 0.0 or inner >= self.outer:
-            raise ValueError(f"section inner radius: must satisfy 0 <= inner < outer "
-                             f"(got inner={inner!r}, outer={self.outer!r})")
-        object.__setattr__(self, "inner", inner)
-
-    @property
-    def area(self) -> float:
-        return np.pi * (self.outer ** 2 - self.inner ** 2)
-
-    @property
-    def Iy(self) -> float:
-        return np.pi * (self.outer ** 4 - self.inner ** 4) / 4.0
-
-    @property
-    def Iz(self) -> float:
-        return self.Iy
-
-    @property
-    def J(self) -> float:
-        return 2.0 * self.Iy
-
-    @property
-    def c_y(self) -> float:
-        return self.outer
-
-    @property
-    def c_z(self) -> float:
-        return self.outer
-
-    @property
-    def torsion_stress_per_torque(self) -> float:
-        return self.outer / self.J
-
-    def shear_coefficient(self, poisson: float) -> float:
-        """Cowper (1966): κ = 6(1+ν)(1+m²)² / ((7+6ν)(1+m²)² + (20+12ν)m²), m = r_i/r_o."""
-        m2 = (self.inner / self.outer) ** 2
-        return (6.0 * (1.0 + poisson) * (1.0 + m2) ** 2
-                / ((7.0 + 6.0 * poisson) * (1.0 + m2) ** 2 + (20.0 + 12.0 * poisson) * m2))
-
-    def stress_kernel_params(self) -> tuple[int, float, float, float]:
-        """(kind, 1/A, r_o/I, r_o/I) for ``kernels.beam_von_mises_kernel``: the peak |σ| on the outer perimeter
-        is |N|/A + r_o sqrt(M_y² + M_z²)/I (exact)."""
-        return SECTION_ROUND, 1.0 / self.area, self.outer / self.Iy, self.outer / self.Iy
-
-
-class CircularSection(TubeSection):
-    """Solid circular bar of ``radius`` [m]: a :class:`TubeSection` with inner = 0."""
-
-    def __init__(self, radius: float):
-        super().__init__(outer=radius, inner=0.0)
-
-    def __repr__(self) -> str:
-        return f"CircularSection(radius={self.outer!r})"
-
-    @property
-    def radius(self) -> float:
-        return self.outer
-
-
-# ----------------------------------------------------------------------------------------------
-# SO(3) helpers (batched over the leading axis)
-# ----------------------------------------------------------------------------------------------
-
-def _skew(v: np.ndarray) -> np.ndarray:
-    S = np.zeros(v.shape[:-1] + (3, 3))
-    S[..., 0, 1], S[..., 0, 2] = -v[..., 2], v[..., 1]
-    S[..., 1, 0], S[..., 1, 2] = v[..., 2], -v[..., 0]
-    S[..., 2, 0], S[..., 2, 1] = -v[..., 1], v[..., 0]
-    return S
-
-
-def _dh_dtheta(theta: np.ndarray, m: np.ndarray, c: np.ndarray, dc_over_t: np.ndarray):
-    """∂(T_s⁻ᵀ(θ) m)/∂θ at fixed m (Battini & Pacoste 2002, K_h)."""
-    tm = np.einsum("ei,ei->e", theta, m)
-    ttm = theta * tm[:, None] - np.einsum("ei,ei->e", theta, theta)[:, None] * m  # θ×(θ×m)
-    H = -0.5 * _skew(m)
-    H = H + c[:, None, None] * (tm[:, None, None] * np.eye(3) + theta[:, :, None] * m[:, None, :]
-                                - 2.0 * m[:, :, None] * theta[:, None, :])
-    H = H + dc_over_t[:, None, None] * ttm[:, :, None] * theta[:, None, :]
-    return H
-
-
-def _cross_cols(a, A):
-    """a × (each column of A): skew(a) @ A for a (E, 3), A (E, 3, k)."""
-    a0, a1, a2 = a[:, 0, None], a[:, 1, None], a[:, 2, None]
-    A0, A1, A2 = A[:, 0], A[:, 1], A[:, 2]
-    return np.stack([a1 * A2 - a2 * A1, a2 * A0 - a0 * A2, a0 * A1 - a1 * A0], axis=1)
+__all__ = ["CorotationalBeams"]
 
 
 # ----------------------------------------------------------------------------------------------
@@ -385,16 +192,16 @@ class CorotationalBeams:
 
         e1 = d / L0[:, None]
         ref = np.broadcast_to(up, e1.shape).copy()
-        y = cross_rows(ref, e1)
+        y = np.cross(ref, e1)
         ny = np.linalg.norm(y, axis=1)
         par = ny < 1e-6
         if np.any(par):  # segment parallel to `up`: world axis least aligned with the segment
             k = np.argmin(np.abs(e1[par]), axis=1)
             ref[par] = np.eye(3)[k]
-            y[par] = cross_rows(ref[par], e1[par])
+            y[par] = np.cross(ref[par], e1[par])
             ny[par] = np.linalg.norm(y[par], axis=1)
         e2 = y / ny[:, None]
-        e3 = cross_rows(e1, e2)
+        e3 = np.cross(e1, e2)
         self.frames0 = np.stack([e1, e2, e3], axis=2)  # (E,3,3) columns = local axes, world ← local
 
         self.nodes0 = X
@@ -419,19 +226,11 @@ class CorotationalBeams:
         idx7 = np.array([6, 3, 4, 5, 9, 10, 11])
         self._K7 = np.ascontiguousarray(self._Kloc12[:, idx7][:, :, idx7])  # (E,7,7)
 
-        # DOF map and cached CSR pattern of the 12×12 element blocks
+        # DOF map and the group's CSR pattern (12×12 element blocks)
         nd = 6 * n
         base = np.stack([6 * seg[:, 0], 6 * seg[:, 1]], axis=1)
         self._dofs = (base[:, :, None] + np.arange(6)).reshape(-1, 12)  # (E,12)
-        rows = np.repeat(self._dofs, 12, axis=1).ravel()
-        cols = np.tile(self._dofs, (1, 12)).ravel()
-        key = rows * nd + cols
-        uniq, inv = np.unique(key, return_inverse=True)
-        self._scatter = inv.ravel()
-        self._nnz = uniq.size
-        r_u, c_u = uniq // nd, uniq % nd
-        self._indices = c_u.astype(np.int32)
-        self._indptr = np.searchsorted(r_u, np.arange(nd + 1)).astype(np.int32)
+        self.pattern = Pattern(self._dofs, nd)
         self._ndof = nd
 
         # mass: translational linear-interpolation consistent mass and nodal rotary inertia
@@ -487,12 +286,7 @@ class CorotationalBeams:
         return K
 
     def _assemble(self, blocks: np.ndarray) -> sp.csr_matrix:
-        data = np.bincount(self._scatter, weights=blocks.ravel(), minlength=self._nnz)
-        return sp.csr_matrix((data, self._indices.copy(), self._indptr.copy()),
-                             shape=(self._ndof, self._ndof))
-
-    def _assemble_vec(self, fe: np.ndarray) -> np.ndarray:
-        return np.bincount(self._dofs.ravel(), weights=fe.ravel(), minlength=self._ndof)
+        return self.pattern.csr(self.pattern.assemble(blocks))
 
     def stiffness_matrix(self) -> sp.csr_matrix:
         """Linear stiffness K0 (6N, 6N) [N/m, N, N m/rad] in the reference configuration, world axes
@@ -508,9 +302,9 @@ class CorotationalBeams:
         In the current configuration the world inertia is R_i J_i R_iᵀ."""
         return self._J_body.copy()
 
-    def _element_mass_blocks(self, lumped: bool, triads: np.ndarray | None = None) -> np.ndarray:
-        """(E,12,12) element mass: translational part + per-element share of the rotary inertia
-        (``triads`` (E,2,3,3) world ← section frame at each node; reference if None)."""
+    def _element_mass_blocks(self, lumped: bool) -> np.ndarray:
+        """(E,12,12) element mass in the reference configuration: translational part + per-element share of the
+        rotary inertia."""
         Ee = self.n_elements
         Me = np.zeros((Ee, 12, 12))
         I3 = np.eye(3)
@@ -523,9 +317,8 @@ class CorotationalBeams:
             for j in range(2):
                 Me[:, 6 * i:6 * i + 3, 6 * j:6 * j + 3] = (m * tr[i][j])[:, None, None] * I3
         for i in range(2):
-            Tn = self.frames0 if triads is None else triads[:, i]
             Me[:, 6 * i + 3:6 * i + 6, 6 * i + 3:6 * i + 6] = np.einsum(
-                "eij,ej,ekj->eik", Tn, self._rot_diag_e, Tn)
+                "eij,ej,ekj->eik", self.frames0, self._rot_diag_e, self.frames0)
         return Me
 
     def mass_matrix(self, lumped: bool = False) -> sp.csr_matrix:
@@ -624,113 +417,31 @@ class CorotationalBeams:
         ``tangent``), C (6N, 6N) = ∂f_damping/∂(v, ω) at fixed positions/orientations.
         """
         x, R, v, omega = self._check_state(x, R, v, omega)
-        k = self._kinematics(x, R)
-        Ee = self.n_elements
-        K7, Bl, p = self._K7, k.Bl, k.p
-        fl = np.einsum("eij,ej->ei", K7, p)                              # [N, m_a, m_b] local
-        fe = np.einsum("eki,ek->ei", Bl, fl)                             # (E,12) world
-        f_el = self._assemble_vec(fe)
+        nd, nnz = self._ndof, self.pattern.nnz
+        f_el, f_d = np.empty(nd), np.empty(nd)
+        K = np.empty(nnz if tangent else 0)
+        C = np.empty(nnz if tangent else 0)
+        self.forces_into(np.ascontiguousarray(x), np.ascontiguousarray(R), np.ascontiguousarray(v),
+                         np.ascontiguousarray(omega), float(alpha), float(beta), tangent, f_el, f_d, K, C)
+        return InternalForces(f_elastic=f_el, f_damping=f_d, K=self.pattern.csr(K) if tangent else None,
+                              C=self.pattern.csr(C) if tangent else None)
 
-        BlT = np.swapaxes(Bl, 1, 2)
-        Kmat = BlT @ K7 @ Bl
-        K = None
-        if tangent:
-            Ke = Kmat + self._geometric_tangent(k, fl) if self.tangent == "consistent" else Kmat
-            K = self._assemble(Ke)
-
-        sa, sb = self.segments[:, 0], self.segments[:, 1]
-        vg = np.concatenate([v[sa], omega[sa], v[sb], omega[sb]], axis=1)  # (E,12)
-        Ce = np.zeros((Ee, 12, 12))
-        if beta != 0.0:
-            Ce += beta * Kmat
-        if alpha != 0.0:
-            P = np.broadcast_to(np.eye(12), (Ee, 12, 12)) - self._rigid_projector(k)
-            Me = self._element_mass_blocks(False, np.stack([k.Ta, k.Tb], axis=1))
-            Ce += alpha * (np.swapaxes(P, 1, 2) @ Me @ P)
-        fd = np.einsum("eij,ej->ei", Ce, vg)
-        return InternalForces(f_elastic=f_el, f_damping=self._assemble_vec(fd), K=K,
-                              C=self._assemble(Ce) if tangent else None)
+    def forces_into(self, x, R, v, omega, alpha: float, beta: float, tangent: bool, f_el, f_d, K_data, C_data
+                    ) -> None:
+        """:meth:`internal_forces` into preallocated arrays (contiguous float64, shapes unchecked: the
+        integrator's hot path): f_el, f_d (6N,), and with ``tangent`` the pattern data of K and C (nnz,)."""
+        level = (2 if self.tangent == "consistent" else 1) if tangent else 0
+        bad = beam_forces_kernel(x, R, v, omega, self.segments, self._y0, self._frames0_c, self.lengths0, self._K7,
+                                 self._m_e, self._rot_diag_e, alpha, beta, level, self.pattern.scatter,
+                                 f_el, f_d, K_data, C_data)
+        if bad:
+            raise ValueError(f"segment {bad - 1}: zero current length")
 
     def strain_energy(self, x: np.ndarray, R: np.ndarray | None = None) -> float:
         """Elastic strain energy ½ Σ p_eᵀ K_e p_e of the co-rotated local deformations [J]."""
         x, R = self._check_state(x, R)
         p = self._kinematics(x, R).p
         return float(0.5 * np.einsum("ei,eij,ej->", p, self._K7, p))
-
-    def _frame_spin_world(self, k) -> np.ndarray:
-        """(E,3,12) world frame spin w_r = R_r ω_r as a linear map of the world DOF increments."""
-        return np.einsum("eik,ekj->eij", k.Rr, k.Om)
-
-    def _rigid_projector(self, k) -> np.ndarray:
-        """(E,12,12) Π: element DOF velocities → the element's rigid velocity field
-        (mean node velocity + w_r × (x − x_c) at the nodes, w_r at the rotational DOFs)."""
-        Aw = self._frame_spin_world(k)
-        xc = 0.5 * (k.xa + k.xb)
-        Pi = np.zeros((self.n_elements, 12, 12))
-        I3 = np.eye(3)
-        for i, xi in ((0, k.xa), (1, k.xb)):
-            r = 6 * i
-            Pi[:, r:r + 3, 0:3] += 0.5 * I3
-            Pi[:, r:r + 3, 6:9] += 0.5 * I3
-            Pi[:, r:r + 3, :] -= _skew(xi - xc) @ Aw
-            Pi[:, r + 3:r + 6, :] = Aw
-        return Pi
-
-    def _geometric_tangent(self, k, fl) -> np.ndarray:
-        """Bᵀ K_h B + K_m: derivative of f_g = Bᵀ B_aᵀ f_l through B_a (T_s⁻ᵀ) and B at fixed f_l."""
-        Ee = self.n_elements
-        B, l = k.B, k.l
-        r1, r2, r3, Rr = k.r1, k.r2, k.r3, k.Rr
-        qa, qb, q, q1, q2 = k.qa, k.qb, k.q, k.q1, k.q2
-        N = fl[:, 0]
-        ma = np.einsum("eji,ej->ei", k.Jia, fl[:, 1:4])    # T_s⁻ᵀ m: conjugate to local spins
-        mb = np.einsum("eji,ej->ei", k.Jib, fl[:, 4:7])
-
-        # K_h (through T_s⁻ᵀ(θ̄)) pulled back with B
-        Kh = np.zeros((Ee, 7, 7))
-        Kh[:, 1:4, 1:4] = _dh_dtheta(k.tha, fl[:, 1:4], k.ca, k.dca) @ k.Jia
-        Kh[:, 4:7, 4:7] = _dh_dtheta(k.thb, fl[:, 4:7], k.cb, k.dcb) @ k.Jib
-        Kg = np.swapaxes(B, 1, 2) @ Kh @ B
-
-        # K_m: variation of B at fixed (N, m_a, m_b).  f_u2 = N r1 + [r1 × M_w + (M1 q1/q2) r3]/l,
-        # f_u1 = −f_u2, f_wi = R_r m_i − (M1/(2 q2)) q_i × r3, M_w = R_r (m_a + m_b), M1 = r1·M_w.
-        I3 = np.eye(3)
-        L_l = np.zeros((Ee, 12))                                        # δl
-        L_l[:, 0:3], L_l[:, 6:9] = -r1, r1
-        Pp = (I3 - r1[:, :, None] * r1[:, None, :]) / l[:, None, None]
-        A_r1 = np.zeros((Ee, 3, 12))                                    # δr1
-        A_r1[:, :, 0:3], A_r1[:, :, 6:9] = -Pp, Pp
-        Aw = self._frame_spin_world(k)
-        A_qw = _cross_cols(q, Aw)                                       # R_r δq̄ (world comps)
-        A_qw[:, :, 3:6] -= 0.5 * _skew(qa)
-        A_qw[:, :, 9:12] -= 0.5 * _skew(qb)
-        A_q1 = np.einsum("ei,eij->ej", r1, A_qw)
-        A_q2 = np.einsum("ei,eij->ej", r2, A_qw)
-
-        M = ma + mb
-        Mw = np.einsum("eij,ej->ei", Rr, M)
-        M1 = M[:, 0]
-        il = (1.0 / l)[:, None, None]
-        g = cross_rows(r1, Mw) + ((M1 * q1 / q2)[:, None]) * r3
-        r3Aw = _cross_cols(r3, Aw)
-        dfu2 = (N[:, None, None] * A_r1
-                - (_cross_cols(Mw, A_r1) + _cross_cols(r1, _cross_cols(Mw, Aw))) * il
-                - g[:, :, None] * L_l[:, None, :] * il ** 2
-                + (M1 / l)[:, None, None] * r3[:, :, None]
-                * (A_q1 / q2[:, None] - (q1 / q2 ** 2)[:, None] * A_q2)[:, None, :]
-                - (M1 * q1 / (q2 * l))[:, None, None] * r3Aw)
-        Km = np.empty((Ee, 12, 12))
-        Km[:, 0:3, :] = -dfu2
-        Km[:, 6:9, :] = dfu2
-        half = (M1 / (2.0 * q2))[:, None, None]
-        for r, qi, mi, cols in ((3, qa, ma, slice(3, 6)), (9, qb, mb, slice(9, 12))):
-            qxr3 = cross_rows(qi, r3)
-            blk = (-_cross_cols(np.einsum("eij,ej->ei", Rr, mi), Aw)
-                   + (M1 / (2.0 * q2 ** 2))[:, None, None] * qxr3[:, :, None] * A_q2[:, None, :]
-                   + half * _cross_cols(qi, r3Aw))
-            blk[:, :, cols] -= half * (_skew(r3) @ _skew(qi))       # r3 × (−qi × δw_i)
-            Km[:, r:r + 3, :] = blk
-        return Kg + Km
 
     # ------------------------------------------------------------------------------------------
     # Stress

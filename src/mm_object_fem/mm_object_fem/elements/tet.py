@@ -95,6 +95,7 @@ from __future__ import annotations
 import numpy as np
 import scipy.sparse as sp
 
+from ..assembly import Pattern
 from ..kernels import tet_von_mises_kernel
 from ..meshes import check_connected
 from .base import InternalForces
@@ -388,6 +389,8 @@ class CorotationalTets:
         # g_a · g_b of the 10 upper pairs (10, E)
         self._gg = (self._G[_PA] * self._G[_PB]).sum(1)
         self._build_pattern()
+        self.pattern = Pattern((3 * T[:, :, None] + np.arange(3)).reshape(-1, 12), self.ndof)
+        assert np.array_equal(self.pattern.indices, self._indices) and np.array_equal(self.pattern.indptr, self._indptr)
         self._build_gradient_operator()
         self._K0 = None
         self._M = {}
@@ -778,6 +781,14 @@ class CorotationalTets:
         else:
             C = self._csr(np.zeros(self.nnz))
         return InternalForces(f_el, f_d, K, C)
+
+    def forces_into(self, x, R, v, omega, alpha, beta, tangent, f_el, f_d, K_data, C_data):
+        fi = self.internal_forces(x, v, alpha=alpha, beta=beta, tangent=tangent)
+        f_el[:] = fi.f_elastic
+        f_d[:] = fi.f_damping
+        if tangent:
+            K_data[:] = fi.K.data
+            C_data[:] = fi.C.data
 
     # ------------------------------------------------------------------ stress
     def _local_stresses(self, x: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
