@@ -48,12 +48,14 @@ import scipy.sparse.linalg as spla
 
 from .grasp import grasp_dofs, grasp_transform
 from .kernels import (apply_grasps_kernel, frames_constant_acceleration_kernel, ga_residual_kernel,
-                      grasp_wrench_kernel, inertia_kernel, newmark_update_kernel, so3_exp_kernel)
+                      grasp_wrench_kernel, inertia_kernel, newmark_update_kernel, newton_update_kernel,
+                      so3_exp_kernel)
 from .model import GRAVITY, FEObject
 
 _NO_R = np.zeros((0, 3, 3))
 _NO_V = np.zeros((0, 3))
 _NO_LAMBDA = np.zeros((0, 6, 6))
+_NO_S = np.zeros((0, 0))
 
 
 def rotation_exp(theta: np.ndarray) -> np.ndarray:
@@ -286,7 +288,12 @@ class GeneralizedAlpha:
             Jw = np.einsum("nij,njk,nlk->nil", s.R, self.J_body, s.R)
             A[self._jw_pos] += (1 - self.am) * Jw.ravel()
             A_att[self._jw_pos] += (1 - self.am) * Jw.ravel()
-        self._lu = spla.splu(self._csc_ff(A))
+        self._lu = lu = spla.splu(self._csc_ff(A))
+        i32 = lambda a: np.ascontiguousarray(a, dtype=np.int32)
+        L, U = lu.L, lu.U
+        self._factors = (i32(L.indptr), i32(L.indices), np.ascontiguousarray(L.data), i32(U.indptr),
+                         i32(U.indices), np.ascontiguousarray(U.data), np.ascontiguousarray(U.diagonal()),
+                         i32(lu.perm_r), i32(lu.perm_c))
         self._A, self._A_att = A, A_att
         # tangents restricted to the grasped columns, for the linear update of a resynchronized state
         self._KC_fixed = (self._block("aG", K), self._block("aG", C))
@@ -318,10 +325,10 @@ class GeneralizedAlpha:
         """:meth:`grasp_schur` of the current factorization at node positions x and grasp points P (m, 3)."""
         if self._schur is None:
             T = self._grasp_map(x, P)
-            X = self._lu.solve(np.asarray(self._block("fG", self._A_att) @ T))
+            X = np.ascontiguousarray(self._lu.solve(np.asarray(self._block("fG", self._A_att) @ T)))
             AGf = self._block("Gf", self._A)
-            S = T.T @ (self._block("GG", self._A_att) @ T) - T.T @ np.asarray(AGf @ X)
-            self._schur = (S, X, T, np.asarray((AGf.T @ T).T))
+            S = np.ascontiguousarray(T.T @ (self._block("GG", self._A_att) @ T) - T.T @ np.asarray(AGf @ X))
+            self._schur = (S, X, T, np.ascontiguousarray((AGf.T @ T).T))
         return self._schur[0], self._schur[1]
 
     # ---------------------------------------------------------------- public API
@@ -388,10 +395,6 @@ class GeneralizedAlpha:
             force = np.array([attached[g].force for g in names], float).reshape(m, 6)
             f = _Frames(m)
             frames_constant_acceleration_kernel(f0.P, f0.Rg, f0.V, f0.W, a_g, h, f.P, f.Rg, f.V, f.W, f.A, f.AL)
-            Lam_blocks = np.zeros((6 * m, 6 * m))
-            for k in range(m):
-                Lam_blocks[6 * k:6 * k + 6, 6 * k:6 * k + 6] = Lam[k]
-            S_inv, S_of = None, None
         else:
             f = _Frames.of(grasps(t1), names) if m else _Frames(0)
             Lam = _NO_LAMBDA
@@ -403,9 +406,10 @@ class GeneralizedAlpha:
         if attached is not None:
             scale = max(scale, np.abs(force).max())
         tol = max(self.tol * scale, self.force_floor)
-        f_el, f_d, g1, r, inertia_new = (np.empty(nd) for _ in range(5))
-        wrenches, rg = np.zeros((m, 6)), np.zeros((m, 6))
         pat, group, mat, free = self.pattern, self.obj.group, self.mat, self.free
+        f_el, f_d, g1, r, inertia_new = (np.empty(nd) for _ in range(5))
+        work, y = np.empty(free.size), np.empty(free.size)
+        wrenches, rg = np.zeros((m, 6)), np.zeros((m, 6))
         empty = np.empty(0)
         for it in range(1, self.max_iter + 1):
             newmark_update_kernel(s.x, R0, s.v, s.a, w0, al0, a_vec, h, self.gamma, self.beta,
@@ -430,17 +434,12 @@ class GeneralizedAlpha:
             if refresh:
                 self._factorize(new, self._K, self._C)
                 refact = True
-            rf = r[free]
             if attached is None:
-                a_vec[free] -= self._lu.solve(rf)
+                newton_update_kernel(r, free, *self._factors, work, y, _NO_S, _NO_LAMBDA, _NO_S, _NO_S, rg, a_vec,
+                                     a_g)
             else:
                 S_obj, X = self._grasp_schur(new.x, f.P)
-                if S_of is not S_obj:       # S = S_obj + diag(Λ_k): once per step and factorization
-                    S_inv, S_of = np.linalg.inv(S_obj + Lam_blocks), S_obj
-                y = self._lu.solve(rf)
-                d_g = S_inv @ (rg.ravel() - self._schur[3] @ y)
-                a_vec[free] -= y - X @ d_g
-                a_g = a_g - d_g.reshape(m, 6)
+                newton_update_kernel(r, free, *self._factors, work, y, S_obj, Lam, self._schur[3], X, rg, a_vec, a_g)
                 frames_constant_acceleration_kernel(f0.P, f0.Rg, f0.V, f0.W, a_g, h, f.P, f.Rg, f.V, f.W, f.A,
                                                     f.AL)
         else:

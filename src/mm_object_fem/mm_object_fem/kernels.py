@@ -89,9 +89,9 @@ def tet_von_mises_kernel(s, grad):
     return vm
 
 
-@numba.njit(**_OPTS)
-def _log_so3(M, out):
-    """Rotation vector θ (|θ| ≤ π) of the rotation M (3 × 3) into out (3,): the skew part for small and moderate
+@numba.njit(inline="always", **_OPTS)
+def _log_so3(M, out, row):
+    """Rotation vector θ (|θ| ≤ π) of the rotation M (3 × 3) into out[row] (3,): the skew part for small and moderate
     angles (series below 1e-4 rad), the axis from the symmetric part beyond 2π/3 (the skew part vanishes at π)."""
     v0 = 0.5 * (M[2, 1] - M[1, 2])
     v1 = 0.5 * (M[0, 2] - M[2, 0])
@@ -103,7 +103,7 @@ def _log_so3(M, out):
         fac = 1.0 + t * t / 6.0 + 7.0 * t ** 4 / 360.0
     else:
         fac = t / s
-    out[0], out[1], out[2] = v0 * fac, v1 * fac, v2 * fac
+    out[row, 0], out[row, 1], out[row, 2] = v0 * fac, v1 * fac, v2 * fac
     if c < -0.5:
         k, best = 0, -math.inf
         for i in range(3):                       # the largest diagonal entry of (sym(M) − c I)/(1 − c)
@@ -116,10 +116,10 @@ def _log_so3(M, out):
         nn = math.sqrt(n0 * n0 + n1 * n1 + n2 * n2)
         sign = -1.0 if n0 * v0 + n1 * v1 + n2 * v2 < 0.0 else 1.0
         f = sign * t / nn
-        out[0], out[1], out[2] = n0 * f, n1 * f, n2 * f
+        out[row, 0], out[row, 1], out[row, 2] = n0 * f, n1 * f, n2 * f
 
 
-@numba.njit(**_OPTS)
+@numba.njit(inline="always", **_OPTS)
 def _jinv_coeffs(t):
     """(c(t), c'(t)/t) with c = 1/t² − cot(t/2)/(2t), the inverse left Jacobian's coefficient (series below
     0.02 rad)."""
@@ -134,125 +134,120 @@ def _jinv_coeffs(t):
             (-2.0 / t ** 3 + cot / (2.0 * t ** 2) + 1.0 / (4.0 * t * sh ** 2)) / t)
 
 
-@numba.njit(**_OPTS)
-def _jl_inv(th, c, J):
-    """Inverse left Jacobian T_s⁻¹(θ) = I − ½ S(θ) + c S(θ)² into J (3 × 3): δθ = T_s⁻¹ δw for δR = S(δw) R
-    (S(θ)² = θ θᵀ − |θ|² I)."""
-    a, b, d = th[0], th[1], th[2]
+@numba.njit(inline="always", **_OPTS)
+def _jl_inv(V, row, c, J, slot):
+    """Inverse left Jacobian T_s⁻¹(θ) = I − ½ S(θ) + c S(θ)² of θ = V[row] into J[slot] (3 × 3): δθ = T_s⁻¹ δw for
+    δR = S(δw) R (S(θ)² = θ θᵀ − |θ|² I)."""
+    a, b, d = V[row, 0], V[row, 1], V[row, 2]
     tt = a * a + b * b + d * d
     for i in range(3):
         for j in range(3):
-            J[i, j] = c * th[i] * th[j]
-        J[i, i] += 1.0 - c * tt
-    J[0, 1] += 0.5 * d
-    J[1, 0] -= 0.5 * d
-    J[0, 2] -= 0.5 * b
-    J[2, 0] += 0.5 * b
-    J[1, 2] += 0.5 * a
-    J[2, 1] -= 0.5 * a
+            J[slot, i, j] = c * V[row, i] * V[row, j]
+        J[slot, i, i] += 1.0 - c * tt
+    J[slot, 0, 1] += 0.5 * d
+    J[slot, 1, 0] -= 0.5 * d
+    J[slot, 0, 2] -= 0.5 * b
+    J[slot, 2, 0] += 0.5 * b
+    J[slot, 1, 2] += 0.5 * a
+    J[slot, 2, 1] -= 0.5 * a
 
 
 _f8_3 = numba.float64[:, :, ::1]
 _f8_4 = numba.float64[:, :, :, ::1]
 
 
-@numba.njit(**_OPTS)
+@numba.njit(inline="always", **_OPTS)
 def _beam_element_kinematics(e, x, R, seg, y0, frames0, lengths0, Ma, Mb, V, M3, SC, p, Om, B, Bl):
     """Co-rotational kinematics of beam element e into V (10, 3), M3 (5, 3, 3), SC (7,), p (7,), Om (3, 12),
     B, Bl (7, 12) (the per-element rows of :func:`beam_kinematics_kernel`); False for a zero current length."""
     ia, ib = seg[e, 0], seg[e, 1]
-    xa, xb = V[0], V[1]
-    r1, r2, r3 = V[2], V[3], V[4]
-    qa, qb, q = V[5], V[6], V[7]
-    tha, thb = V[8], V[9]
-    Rr, Ta, Tb, Jia, Jib = M3[0], M3[1], M3[2], M3[3], M3[4]
     for i in range(3):
-        xa[i], xb[i] = x[ia, i], x[ib, i]
-    d0, d1, d2 = xb[0] - xa[0], xb[1] - xa[1], xb[2] - xa[2]
+        V[0, i], V[1, i] = x[ia, i], x[ib, i]
+    d0, d1, d2 = V[1, 0] - V[0, 0], V[1, 1] - V[0, 1], V[1, 2] - V[0, 2]
     l = math.sqrt(d0 * d0 + d1 * d1 + d2 * d2)
     if not l > 0.0:
         return False
-    r1[0], r1[1], r1[2] = d0 / l, d1 / l, d2 / l
+    V[2, 0], V[2, 1], V[2, 2] = d0 / l, d1 / l, d2 / l
     for i in range(3):
         sa = sb = 0.0
         for j in range(3):
             sa += R[ia, i, j] * y0[e, j]
             sb += R[ib, i, j] * y0[e, j]
-        qa[i], qb[i] = sa, sb
-        q[i] = 0.5 * (sa + sb)
-    r3[0] = r1[1] * q[2] - r1[2] * q[1]
-    r3[1] = r1[2] * q[0] - r1[0] * q[2]
-    r3[2] = r1[0] * q[1] - r1[1] * q[0]
-    n3 = math.sqrt(r3[0] * r3[0] + r3[1] * r3[1] + r3[2] * r3[2])
-    r3[0], r3[1], r3[2] = r3[0] / n3, r3[1] / n3, r3[2] / n3
-    r2[0] = r3[1] * r1[2] - r3[2] * r1[1]
-    r2[1] = r3[2] * r1[0] - r3[0] * r1[2]
-    r2[2] = r3[0] * r1[1] - r3[1] * r1[0]
+        V[5, i], V[6, i] = sa, sb
+        V[7, i] = 0.5 * (sa + sb)
+    V[4, 0] = V[2, 1] * V[7, 2] - V[2, 2] * V[7, 1]
+    V[4, 1] = V[2, 2] * V[7, 0] - V[2, 0] * V[7, 2]
+    V[4, 2] = V[2, 0] * V[7, 1] - V[2, 1] * V[7, 0]
+    n3 = math.sqrt(V[4, 0] * V[4, 0] + V[4, 1] * V[4, 1] + V[4, 2] * V[4, 2])
+    V[4, 0], V[4, 1], V[4, 2] = V[4, 0] / n3, V[4, 1] / n3, V[4, 2] / n3
+    V[3, 0] = V[4, 1] * V[2, 2] - V[4, 2] * V[2, 1]
+    V[3, 1] = V[4, 2] * V[2, 0] - V[4, 0] * V[2, 2]
+    V[3, 2] = V[4, 0] * V[2, 1] - V[4, 1] * V[2, 0]
     for i in range(3):
-        Rr[i, 0], Rr[i, 1], Rr[i, 2] = r1[i], r2[i], r3[i]
+        M3[0, i, 0], M3[0, i, 1], M3[0, i, 2] = V[2, i], V[3, i], V[4, i]
     for i in range(3):
         for j in range(3):
             sa = sb = 0.0
             for k in range(3):
                 sa += R[ia, i, k] * frames0[e, k, j]
                 sb += R[ib, i, k] * frames0[e, k, j]
-            Ta[i, j], Tb[i, j] = sa, sb
+            M3[1, i, j], M3[2, i, j] = sa, sb
     for i in range(3):
         for j in range(3):
             sa = sb = 0.0
             for k in range(3):
-                sa += Rr[k, i] * Ta[k, j]
-                sb += Rr[k, i] * Tb[k, j]
+                sa += M3[0, k, i] * M3[1, k, j]
+                sb += M3[0, k, i] * M3[2, k, j]
             Ma[i, j], Mb[i, j] = sa, sb
-    _log_so3(Ma, tha)
-    _log_so3(Mb, thb)
-    q1 = r1[0] * q[0] + r1[1] * q[1] + r1[2] * q[2]
-    q2 = r2[0] * q[0] + r2[1] * q[1] + r2[2] * q[2]
+    _log_so3(Ma, V, 8)
+    _log_so3(Mb, V, 9)
+    q1 = V[2, 0] * V[7, 0] + V[2, 1] * V[7, 1] + V[2, 2] * V[7, 2]
+    q2 = V[3, 0] * V[7, 0] + V[3, 1] * V[7, 1] + V[3, 2] * V[7, 2]
     il = 1.0 / l
     Om[:, :] = 0.0
     for i in range(3):
-        Om[1, i] = r3[i] * il
-        Om[1, 6 + i] = -r3[i] * il
-        Om[2, i] = -r2[i] * il
-        Om[2, 6 + i] = r2[i] * il
+        Om[1, i] = V[4, i] * il
+        Om[1, 6 + i] = -V[4, i] * il
+        Om[2, i] = -V[3, i] * il
+        Om[2, 6 + i] = V[3, i] * il
     ratio = q1 / q2
     for c in range(12):
         Om[0, c] = ratio * Om[1, c]
     h2 = 2.0 * q2
-    Om[0, 3] += (qa[1] * r3[2] - qa[2] * r3[1]) / h2
-    Om[0, 4] += (qa[2] * r3[0] - qa[0] * r3[2]) / h2
-    Om[0, 5] += (qa[0] * r3[1] - qa[1] * r3[0]) / h2
-    Om[0, 9] += (qb[1] * r3[2] - qb[2] * r3[1]) / h2
-    Om[0, 10] += (qb[2] * r3[0] - qb[0] * r3[2]) / h2
-    Om[0, 11] += (qb[0] * r3[1] - qb[1] * r3[0]) / h2
+    Om[0, 3] += (V[5, 1] * V[4, 2] - V[5, 2] * V[4, 1]) / h2
+    Om[0, 4] += (V[5, 2] * V[4, 0] - V[5, 0] * V[4, 2]) / h2
+    Om[0, 5] += (V[5, 0] * V[4, 1] - V[5, 1] * V[4, 0]) / h2
+    Om[0, 9] += (V[6, 1] * V[4, 2] - V[6, 2] * V[4, 1]) / h2
+    Om[0, 10] += (V[6, 2] * V[4, 0] - V[6, 0] * V[4, 2]) / h2
+    Om[0, 11] += (V[6, 0] * V[4, 1] - V[6, 1] * V[4, 0]) / h2
     B[:, :] = 0.0
     for i in range(3):
-        B[0, i] = -r1[i]
-        B[0, 6 + i] = r1[i]
+        B[0, i] = -V[2, i]
+        B[0, 6 + i] = V[2, i]
         for j in range(3):
-            B[1 + i, 3 + j] = Rr[j, i]
-            B[4 + i, 9 + j] = Rr[j, i]
+            B[1 + i, 3 + j] = M3[0, j, i]
+            B[4 + i, 9 + j] = M3[0, j, i]
     for i in range(3):
         for c in range(12):
             B[1 + i, c] -= Om[i, c]
             B[4 + i, c] -= Om[i, c]
-    ta = math.sqrt(tha[0] * tha[0] + tha[1] * tha[1] + tha[2] * tha[2])
-    tb = math.sqrt(thb[0] * thb[0] + thb[1] * thb[1] + thb[2] * thb[2])
+    ta = math.sqrt(V[8, 0] * V[8, 0] + V[8, 1] * V[8, 1] + V[8, 2] * V[8, 2])
+    tb = math.sqrt(V[9, 0] * V[9, 0] + V[9, 1] * V[9, 1] + V[9, 2] * V[9, 2])
     ca, dca = _jinv_coeffs(ta)
     cb, dcb = _jinv_coeffs(tb)
-    _jl_inv(tha, ca, Jia)
-    _jl_inv(thb, cb, Jib)
+    _jl_inv(V, 8, ca, M3, 3)
+    _jl_inv(V, 9, cb, M3, 4)
     SC[0], SC[1], SC[2], SC[3], SC[4], SC[5], SC[6] = l, q1, q2, ca, cb, dca, dcb
     p[0] = l - lengths0[e]
     for i in range(3):
-        p[1 + i], p[4 + i] = tha[i], thb[i]
+        p[1 + i], p[4 + i] = V[8, i], V[9, i]
     for c in range(12):
         Bl[0, c] = B[0, c]
         for i in range(3):
             sa = sb = 0.0
             for k in range(3):
-                sa += Jia[i, k] * B[1 + k, c]
-                sb += Jib[i, k] * B[4 + k, c]
+                sa += M3[3, i, k] * B[1 + k, c]
+                sb += M3[4, i, k] * B[4 + k, c]
             Bl[1 + i, c], Bl[4 + i, c] = sa, sb
     return True
 
@@ -820,9 +815,87 @@ def frames_constant_acceleration_kernel(P0, Rg0, V0, W0, a_g, h, P, Rg, V, W, A,
         _rotate_left(E, Rg0[k], Rg[k])
 
 
+@numba.njit(numba.void(_f8_1, _i8_1, numba.int32[::1], numba.int32[::1], _f8_1, numba.int32[::1], numba.int32[::1],
+                       _f8_1, _f8_1, numba.int32[::1], numba.int32[::1], _f8_1, _f8_1, _f8_2, _f8_3, _f8_2, _f8_2,
+                       _f8_2, _f8_1, _f8_2), **_OPTS)
+def newton_update_kernel(r, free, Lp, Li, Lx, Up, Ui, Ux, Ud, perm_r, perm_c, work, y, S_obj, Lam, T3, X, rg,
+                         a_vec, a_g):
+    """One Newton update of the generalized-α accelerations from the residual r (ndof,).
+
+    y = A_ff⁻¹ r_f with the sparse LU Pr A_ff Pc = L U of the Newton matrix (CSC factors: L unit lower
+    (Lp, Li, Lx), U upper (Up, Ui, Ux) with diagonal Ud; A_ff x = b ⇔ L U z = Pr b, x = Pc z, i.e.
+    (Pr b)[perm_r[i]] = b[i], x[i] = z[perm_c[i]]).  Prescribed grasps (Lam empty): a_f −= y.  Attached
+    grasps: the Schur complement on the grasp coordinates, (S_obj + diag(Λ_k)) δā = r_g − T3 y (Gaussian
+    elimination with partial pivoting, 6m unknowns), a_f −= y − X δā, ā −= δā (``dynamics`` docstring)."""
+    n = free.size
+    for i in range(n):
+        work[perm_r[i]] = r[free[i]]
+    for j in range(n):                                  # L z = Pr b (unit diagonal)
+        wj = work[j]
+        if wj != 0.0:
+            for p in range(Lp[j], Lp[j + 1]):
+                i = Li[p]
+                if i > j:
+                    work[i] -= Lx[p] * wj
+    for j in range(n - 1, -1, -1):                      # U z = …
+        wj = work[j] / Ud[j]
+        work[j] = wj
+        if wj != 0.0:
+            for p in range(Up[j], Up[j + 1]):
+                i = Ui[p]
+                if i < j:
+                    work[i] -= Ux[p] * wj
+    for i in range(n):
+        y[i] = work[perm_c[i]]
+    m = Lam.shape[0]
+    if m == 0:
+        for i in range(n):
+            a_vec[free[i]] -= y[i]
+        return
+    k6 = 6 * m
+    S = np.empty((k6, k6 + 1))                          # [S | rhs]
+    for i in range(k6):
+        for j in range(k6):
+            S[i, j] = S_obj[i, j]
+        acc = 0.0
+        for c in range(n):
+            acc += T3[i, c] * y[c]
+        S[i, k6] = rg[i // 6, i % 6] - acc
+    for k in range(m):
+        for i in range(6):
+            for j in range(6):
+                S[6 * k + i, 6 * k + j] += Lam[k, i, j]
+    for c in range(k6):                                 # elimination with partial pivoting
+        piv, best = c, abs(S[c, c])
+        for i in range(c + 1, k6):
+            if abs(S[i, c]) > best:
+                piv, best = i, abs(S[i, c])
+        if piv != c:
+            for j in range(c, k6 + 1):
+                S[c, j], S[piv, j] = S[piv, j], S[c, j]
+        for i in range(c + 1, k6):
+            f = S[i, c] / S[c, c]
+            if f != 0.0:
+                for j in range(c, k6 + 1):
+                    S[i, j] -= f * S[c, j]
+    dg = np.empty(k6)
+    for i in range(k6 - 1, -1, -1):
+        acc = S[i, k6]
+        for j in range(i + 1, k6):
+            acc -= S[i, j] * dg[j]
+        dg[i] = acc / S[i, i]
+    for i in range(n):
+        acc = y[i]
+        for j in range(k6):
+            acc -= X[i, j] * dg[j]
+        a_vec[free[i]] -= acc
+    for i in range(k6):
+        a_g[i // 6, i % 6] -= dg[i]
+
+
 KERNELS = (beam_von_mises_kernel, tet_von_mises_kernel, beam_kinematics_kernel, beam_forces_kernel, so3_exp_kernel,
            newmark_update_kernel, apply_grasps_kernel, inertia_kernel, ga_residual_kernel, grasp_wrench_kernel,
-           frames_constant_acceleration_kernel)
+           frames_constant_acceleration_kernel, newton_update_kernel)
 
 if __name__ == "__main__":   # make venv: compile (or load) every kernel into the cache
     from mm_dynamics.kernels import print_cache_report

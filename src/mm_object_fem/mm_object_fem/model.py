@@ -12,6 +12,7 @@ to the deformation rate only (elements/base.py).
 from __future__ import annotations
 
 from dataclasses import dataclass
+from functools import cached_property
 from pathlib import Path
 
 import numpy as np
@@ -70,6 +71,16 @@ class FEObject:
     grasp_nodes: dict[str, np.ndarray]
     grasp_points: dict[str, np.ndarray]   # grasp point of each region, same frame as nodes0 [m]
     pose: tuple[np.ndarray, np.ndarray] = (np.eye(3), np.zeros(3))  # world ← object (R, p) of nodes0
+
+    @cached_property
+    def pose_weights(self) -> tuple[np.ndarray, np.ndarray, float]:
+        """(w (N,), c0 (3,), ℓ²) of :func:`object_pose`: the nodes' lumped translational masses (row sums of M)
+        normalized to 1, the reference mass center [m] and the mean squared node distance from it [m²]."""
+        t = self.translation_dofs().ravel()
+        w = np.asarray(self.M[t][:, t].sum(axis=1)).reshape(-1, 3)[:, 0]
+        w = w / w.sum()
+        c0 = w @ self.nodes0
+        return w, c0, float(w @ ((self.nodes0 - c0) ** 2).sum(axis=1))
 
     @property
     def dofs_per_node(self) -> int:
@@ -172,14 +183,10 @@ def object_pose(obj: FEObject, x: np.ndarray, R_nodes: np.ndarray | None = None)
     elements pass the nodal rotations ``R_nodes``: they fix the rotation about a straight beam's axis
     (weighted by the mean squared node distance, so positions and rotations count alike).
     """
-    Mt = obj.M[obj.translation_dofs().ravel()][:, obj.translation_dofs().ravel()]
-    w = np.asarray(Mt.sum(axis=1)).reshape(-1, 3)[:, 0]  # row sums: lumped nodal masses
-    w = w / w.sum()
-    c0 = w @ obj.nodes0
+    w, c0, ell2 = obj.pose_weights
     c = w @ x
     H = ((obj.nodes0 - c0) * w[:, None]).T @ (x - c)
     if R_nodes is not None:
-        ell2 = float(w @ ((obj.nodes0 - c0) ** 2).sum(axis=1))
         H = H + ell2 * np.einsum("n,nji->ij", w, R_nodes)
     U, _, Vt = np.linalg.svd(H)
     D = np.diag([1.0, 1.0, np.sign(np.linalg.det(Vt.T @ U.T))])
