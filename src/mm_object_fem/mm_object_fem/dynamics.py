@@ -290,9 +290,9 @@ class GeneralizedAlpha:
             A_att[self._jw_pos] += (1 - self.am) * Jw.ravel()
         self._lu = lu = spla.splu(self._csc_ff(A))
         i32 = lambda a: np.ascontiguousarray(a, dtype=np.int32)
-        L, U = lu.L, lu.U
+        L, U = sp.tril(lu.L, -1, format="csr"), sp.triu(lu.U, 1, format="csr")   # strict parts, rows
         self._factors = (i32(L.indptr), i32(L.indices), np.ascontiguousarray(L.data), i32(U.indptr),
-                         i32(U.indices), np.ascontiguousarray(U.data), np.ascontiguousarray(U.diagonal()),
+                         i32(U.indices), np.ascontiguousarray(U.data), np.ascontiguousarray(lu.U.diagonal()),
                          i32(lu.perm_r), i32(lu.perm_c))
         self._A, self._A_att = A, A_att
         # tangents restricted to the grasped columns, for the linear update of a resynchronized state
@@ -425,8 +425,9 @@ class GeneralizedAlpha:
             inertia_kernel(pat.indptr, pat.indices, self._M_lin, a_vec, R1, self.J_body, w1, al1, inertia_new)
             res = ga_residual_kernel(inertia_new, inertia_old, f_el, f_d, fext1, g_old, am, af, free, g1, r)
             if m:
-                res = max(res, grasp_wrench_kernel(r, new.x, self._gnodes, self._goffsets, f.P, Lam, a_g, force,
-                                                   wrenches, rg))
+                res_g = grasp_wrench_kernel(r, new.x, self._gnodes, self._goffsets, f.P, Lam, a_g, force, wrenches, rg)
+                if res_g > res or res_g != res_g:     # the larger, or NaN (a NaN res stays)
+                    res = res_g
             if res <= tol:
                 break
             if not np.isfinite(res):

@@ -159,13 +159,14 @@ _f8_4 = numba.float64[:, :, :, ::1]
 @numba.njit(inline="always", **_OPTS)
 def _beam_element_kinematics(e, x, R, seg, y0, frames0, lengths0, Ma, Mb, V, M3, SC, p, Om, B, Bl):
     """Co-rotational kinematics of beam element e into V (10, 3), M3 (5, 3, 3), SC (7,), p (7,), Om (3, 12),
-    B, Bl (7, 12) (the per-element rows of :func:`beam_kinematics_kernel`); False for a zero current length."""
+    B, Bl (7, 12) (the per-element rows of :func:`beam_kinematics_kernel`); False for a zero or non-finite current
+    length."""
     ia, ib = seg[e, 0], seg[e, 1]
     for i in range(3):
         V[0, i], V[1, i] = x[ia, i], x[ib, i]
     d0, d1, d2 = V[1, 0] - V[0, 0], V[1, 1] - V[0, 1], V[1, 2] - V[0, 2]
     l = math.sqrt(d0 * d0 + d1 * d1 + d2 * d2)
-    if not l > 0.0:
+    if not (l > 0.0 and l < math.inf):
         return False
     V[2, 0], V[2, 1], V[2, 2] = d0 / l, d1 / l, d2 / l
     for i in range(3):
@@ -264,7 +265,7 @@ def beam_kinematics_kernel(x, R, seg, y0, frames0, lengths0, V, M3, SC, p, Om, B
     increments to [δl, δθ̄_a (spins), δθ̄_b], and B_l with the inverse left Jacobians applied; p = [l − l₀, θ̄_a,
     θ̄_b].  Outputs: V (E, 10, 3) = [x_a, x_b, r₁, r₂, r₃, q_a, q_b, q, θ̄_a, θ̄_b]; M3 (E, 5, 3, 3) = [R_r, T_a,
     T_b, T_s⁻¹(θ̄_a), T_s⁻¹(θ̄_b)]; SC (E, 7) = [l, q₁, q₂, c_a, c_b, c'_a/t, c'_b/t]; p (E, 7); Om (E, 3, 12);
-    B, Bl (E, 7, 12).  Returns 0, or e + 1 for the first element of zero current length."""
+    B, Bl (E, 7, 12).  Returns 0, or e + 1 for the first element of zero or non-finite current length."""
     E = seg.shape[0]
     Ma = np.empty((3, 3))
     Mb = np.empty((3, 3))
@@ -430,7 +431,7 @@ def beam_forces_kernel(x, R, v, w, seg, y0, frames0, lengths0, K7, m_e, rot_diag
     translational consistent mass and the nodal rotary inertias T_i diag(J) T_iᵀ); level 1: K = B_lᵀ K_l B_l,
     level 2: + the geometric part (:func:`_beam_geometric_tangent`); C = β B_lᵀ K_l B_l + α Pᵀ M_e P.
     x, v, w (N, 3) [m, m/s, rad/s], R (N, 3, 3); f_el, f_d (6N,) [N, N m] overwritten; K_data, C_data
-    overwritten when level ≥ 1.  Returns 0, or e + 1 for the first element of zero current length."""
+    overwritten when level ≥ 1.  Returns 0, or e + 1 for the first element of zero or non-finite current length."""
     E = seg.shape[0]
     f_el[:] = 0.0
     f_d[:] = 0.0
@@ -599,6 +600,290 @@ def beam_forces_kernel(x, R, v, w, seg, y0, frames0, lengths0, K7, m_e, rot_diag
                 K_data[sc[r, c]] += Ke[r, c]
                 C_data[sc[r, c]] += Ce[r, c]
     return 0
+
+
+# ----------------------------------------------------------------------------------------------------------------
+# Co-rotational tetrahedra (``elements.tet`` documents the formulation)
+# ----------------------------------------------------------------------------------------------------------------
+
+TET_NEWTON_TOL = 4.5e-8     # det X − 1 below this: one more Newton step leaves an error ≤ 1e-15
+TET_NEWTON_MAXIT = 30
+TET_DET_SVD = 1e-6          # det F below this -> SVD path with reflection fix
+TET_DET_SPATIAL = 0.05      # det F below this -> damping uses R g_a instead of F⁻ᵀ g_a
+
+
+@numba.njit(inline="always", **_OPTS)
+def _cof_det(X, C):
+    """Cofactor matrix C (3, 3) of X (C = det X · X⁻ᵀ); returns det X."""
+    C[0, 0] = X[1, 1] * X[2, 2] - X[1, 2] * X[2, 1]
+    C[0, 1] = X[1, 2] * X[2, 0] - X[1, 0] * X[2, 2]
+    C[0, 2] = X[1, 0] * X[2, 1] - X[1, 1] * X[2, 0]
+    C[1, 0] = X[2, 1] * X[0, 2] - X[2, 2] * X[0, 1]
+    C[1, 1] = X[2, 2] * X[0, 0] - X[2, 0] * X[0, 2]
+    C[1, 2] = X[2, 0] * X[0, 1] - X[2, 1] * X[0, 0]
+    C[2, 0] = X[0, 1] * X[1, 2] - X[0, 2] * X[1, 1]
+    C[2, 1] = X[0, 2] * X[1, 0] - X[0, 0] * X[1, 2]
+    C[2, 2] = X[0, 0] * X[1, 1] - X[0, 1] * X[1, 0]
+    return X[0, 0] * C[0, 0] + X[0, 1] * C[0, 1] + X[0, 2] * C[0, 2]
+
+
+@numba.njit(inline="always", **_OPTS)
+def _polar_rotation(F, cofF, detF, X, C, R):
+    """Rotation R (3, 3) of the polar decomposition F = R S (``elements.tet``, Higham 1986): Newton
+    X ← ½(γX + γ⁻¹X⁻ᵀ) from X = F with the determinant scaling γ = det^(−1/3) in the first step; every later
+    iterate has singular values ≥ 1, so ‖X − R‖₂ ≤ det X − 1: stop without a step at det − 1 ≤ 1e-15, after the step
+    taken at det − 1 ≤ 4.5e-8.  det F ≤ 1e-6 (inverted, flat) or no convergence in 30 steps: SVD F = U Σ Vᵀ with
+    the reflection fix (the column of U of the smallest singular value negated when det(U Vᵀ) < 0), so R is always
+    proper.  cofF, detF: cofactors and determinant of F."""
+    ok = detF > TET_DET_SVD
+    if ok:
+        g = np.cbrt(detF)
+        a, b = 0.5 / g, 0.5 * g / detF
+        for i in range(3):
+            for j in range(3):
+                X[i, j] = a * F[i, j] + b * cofF[i, j]
+        ok = False
+        for _ in range(TET_NEWTON_MAXIT):
+            d = _cof_det(X, C)
+            err = d - 1.0
+            if err <= 1e-15:
+                ok = True
+                break
+            c = 0.5 / d
+            for i in range(3):
+                for j in range(3):
+                    X[i, j] = 0.5 * X[i, j] + c * C[i, j]
+            if err <= TET_NEWTON_TOL:
+                ok = True
+                break
+        if not ok and _cof_det(X, C) - 1.0 <= TET_NEWTON_TOL:
+            ok = True
+    if ok:
+        for i in range(3):
+            for j in range(3):
+                R[i, j] = X[i, j]
+        return
+    U, _, Vt = np.linalg.svd(F)
+    for i in range(3):
+        for j in range(3):
+            R[i, j] = U[i, 0] * Vt[0, j] + U[i, 1] * Vt[1, j] + U[i, 2] * Vt[2, j]
+    if _cof_det(R, C) < 0.0:
+        for i in range(3):
+            U[i, 2] = -U[i, 2]
+        for i in range(3):
+            for j in range(3):
+                R[i, j] = U[i, 0] * Vt[0, j] + U[i, 1] * Vt[1, j] + U[i, 2] * Vt[2, j]
+
+
+@numba.njit(inline="always", **_OPTS)
+def _tet_gradient(xs, tets, G, e, F):
+    """F (3, 3) = Σ_a (x_a − x_0) ⊗ g_a (a = 1..3) of element e: the deformation gradient (or its rate for
+    velocities xs), from edge vectors so a large common offset costs no precision."""
+    n0 = tets[e, 0]
+    for i in range(3):
+        for j in range(3):
+            F[i, j] = 0.0
+    for a in range(1, 4):
+        na = tets[e, a]
+        for i in range(3):
+            dx = xs[na, i] - xs[n0, i]
+            for j in range(3):
+                F[i, j] += dx * G[e, a, j]
+
+
+@numba.njit(numba.int64(_f8_2, _f8_2, numba.int64[:, ::1], _f8_3, _f8_1, numba.float64, numba.float64, _f8_1,
+                        numba.float64, numba.float64, numba.int64, numba.int32[:, :, ::1], _f8_1, _f8_1, _f8_1,
+                        _f8_1), **_OPTS)
+def tet_forces_kernel(x, v, tets, G, vol, lam, mu, c_damp, alpha, beta, level, scatter, f_el, f_d, K_data, C_data):
+    """Co-rotational elastic and damping forces of every tetrahedron, assembled, and with ``level`` ≥ 1 their
+    tangents into the CSR data arrays of the group's pattern (``scatter`` (E, 12, 12)).
+
+    Per element (nodes tets[e], shape gradients G[e] (4, 3) [1/m], volume V): F, polar R (:func:`_polar_rotation`),
+    V R σ = 2μV F + (λV(tr S − 3) − 2μV) R (S = RᵀF symmetric), f_a = (V R σ) g_a.  Damping on the deformation
+    rate: β part τ = β(λ tr d I + 2μ d), d = sym(Ḟ F⁻¹), f_a += V τ n_a with n_a = F⁻ᵀ g_a (R g_a for
+    det F < 0.05); α part f_a += αc (v_a − v̄ − ω × r_a), r_a = x_a − x̄, ω = J⁻¹ Σ r_a × (v_a − v̄),
+    J = tr(Θ) I − Θ, Θ = Σ r_a r_aᵀ (c = ``c_damp``).  Tangents: K_ab = V[λ h_a h_bᵀ + μ h_b h_aᵀ + μ (g_a·g_b) I],
+    h_a = R g_a; C_ab = βV[λ n_a n_bᵀ + μ n_b n_aᵀ + μ (n_a·n_b) I] + αc[(δ_ab − ¼) I + [r_a]× J⁻¹ [r_b]×].
+    x, v (N, 3) [m, m/s]; f_el, f_d (3N,) [N] overwritten; K_data, C_data overwritten when level ≥ 1.
+    Returns 0, or e + 1 for the first element whose forces are not finite."""
+    E = tets.shape[0]
+    f_el[:] = 0.0
+    f_d[:] = 0.0
+    if level > 0:
+        K_data[:] = 0.0
+        C_data[:] = 0.0
+    M9 = np.empty((12, 3, 3))                                  # 3 × 3 scratch
+    F, Fd, cofF, X, C, R = M9[0], M9[1], M9[2], M9[3], M9[4], M9[5]
+    P, Pd, Ninv, L, Th, Ji = M9[6], M9[7], M9[8], M9[9], M9[10], M9[11]
+    V4 = np.empty((5, 4, 3))
+    g4, h4, n4, r4, u4 = V4[0], V4[1], V4[2], V4[3], V4[4]
+    xb, vb, mv, om = np.empty(3), np.empty(3), np.empty(3), np.empty(3)
+    Ke, Ce, A3, B3 = np.empty((12, 12)), np.empty((12, 12)), np.empty((3, 3)), np.empty((3, 3))
+    damp = alpha != 0.0 or beta != 0.0
+    for e in range(E):
+        V = vol[e]
+        for j in range(3):
+            acc = 0.0
+            for a in range(1, 4):
+                g4[a, j] = G[e, a, j]
+                acc += G[e, a, j]
+            g4[0, j] = -acc
+        _tet_gradient(x, tets, G, e, F)
+        detF = _cof_det(F, cofF)
+        _polar_rotation(F, cofF, detF, X, C, R)
+        trS = 0.0
+        for i in range(3):
+            for j in range(3):
+                trS += R[i, j] * F[i, j]
+        coef = lam * V * (trS - 3.0) - 2.0 * mu * V
+        for i in range(3):
+            for j in range(3):
+                P[i, j] = 2.0 * mu * V * F[i, j] + coef * R[i, j]
+                Pd[i, j] = 0.0
+        if damp or level > 0:
+            if detF >= TET_DET_SPATIAL:
+                for i in range(3):
+                    for j in range(3):
+                        Ninv[i, j] = cofF[i, j] / detF          # F⁻ᵀ
+            else:
+                for i in range(3):
+                    for j in range(3):
+                        Ninv[i, j] = R[i, j]
+        if beta != 0.0 and damp:
+            _tet_gradient(v, tets, G, e, Fd)
+            for i in range(3):                                  # L = Ḟ F⁻¹
+                for j in range(3):
+                    L[i, j] = Fd[i, 0] * Ninv[j, 0] + Fd[i, 1] * Ninv[j, 1] + Fd[i, 2] * Ninv[j, 2]
+            trd = L[0, 0] + L[1, 1] + L[2, 2]
+            for i in range(3):
+                for j in range(3):
+                    A3[i, j] = (beta * mu * V) * (L[i, j] + L[j, i])   # 2βμV sym(L)
+                A3[i, i] += beta * lam * V * trd
+            for i in range(3):                                  # τV F⁻ᵀ
+                for j in range(3):
+                    Pd[i, j] = A3[i, 0] * Ninv[0, j] + A3[i, 1] * Ninv[1, j] + A3[i, 2] * Ninv[2, j]
+        if alpha != 0.0 or (level > 0 and damp):
+            for i in range(3):
+                sx = sv = 0.0
+                for a in range(4):
+                    sx += x[tets[e, a], i]
+                    sv += v[tets[e, a], i]
+                xb[i], vb[i] = 0.25 * sx, 0.25 * sv
+            for a in range(4):
+                for i in range(3):
+                    r4[a, i] = x[tets[e, a], i] - xb[i]
+                    u4[a, i] = v[tets[e, a], i] - vb[i]
+            for i in range(3):
+                for j in range(3):
+                    acc = 0.0
+                    for a in range(4):
+                        acc += r4[a, i] * r4[a, j]
+                    Th[i, j] = -acc
+            tr = -(Th[0, 0] + Th[1, 1] + Th[2, 2])
+            for i in range(3):
+                Th[i, i] += tr                                  # J = tr(Θ) I − Θ
+            dJ = _cof_det(Th, Ji)
+            for i in range(3):
+                for j in range(3):
+                    Ji[i, j] = Ji[i, j] / dJ                   # J symmetric: J⁻¹ = cof(J)ᵀ/det = cof(J)/det
+        fac = alpha * c_damp[e]
+        if alpha != 0.0:
+            mv[:] = 0.0
+            for a in range(4):
+                mv[0] += r4[a, 1] * u4[a, 2] - r4[a, 2] * u4[a, 1]
+                mv[1] += r4[a, 2] * u4[a, 0] - r4[a, 0] * u4[a, 2]
+                mv[2] += r4[a, 0] * u4[a, 1] - r4[a, 1] * u4[a, 0]
+            for i in range(3):
+                om[i] = Ji[i, 0] * mv[0] + Ji[i, 1] * mv[1] + Ji[i, 2] * mv[2]
+        for a in range(4):
+            dof = 3 * tets[e, a]
+            for i in range(3):
+                f_el[dof + i] += P[i, 0] * g4[a, 0] + P[i, 1] * g4[a, 1] + P[i, 2] * g4[a, 2]
+            if damp:
+                for i in range(3):
+                    fd = Pd[i, 0] * g4[a, 0] + Pd[i, 1] * g4[a, 1] + Pd[i, 2] * g4[a, 2]
+                    if alpha != 0.0:
+                        i1, i2 = (i + 1) % 3, (i + 2) % 3
+                        fd += fac * (u4[a, i] - (om[i1] * r4[a, i2] - om[i2] * r4[a, i1]))
+                    f_d[dof + i] += fd
+        if level == 0:
+            continue
+        for a in range(4):
+            for i in range(3):
+                h4[a, i] = R[i, 0] * g4[a, 0] + R[i, 1] * g4[a, 1] + R[i, 2] * g4[a, 2]
+                n4[a, i] = Ninv[i, 0] * g4[a, 0] + Ninv[i, 1] * g4[a, 1] + Ninv[i, 2] * g4[a, 2]
+        for a in range(4):
+            for b in range(4):
+                gg = g4[a, 0] * g4[b, 0] + g4[a, 1] * g4[b, 1] + g4[a, 2] * g4[b, 2]
+                nn = n4[a, 0] * n4[b, 0] + n4[a, 1] * n4[b, 1] + n4[a, 2] * n4[b, 2]
+                if alpha != 0.0:                                # [r_a]× J⁻¹ [r_b]×
+                    for i in range(3):
+                        for j in range(3):
+                            acc = 0.0                           # (J⁻¹ [r_b]×)_ij = J⁻¹_i· (e_j × r_b)
+                            for k in range(3):
+                                k1, k2 = (k + 1) % 3, (k + 2) % 3
+                                sk = (r4[b, k1] if j == k2 else 0.0) - (r4[b, k2] if j == k1 else 0.0)
+                                acc += Ji[i, k] * sk
+                            A3[i, j] = acc
+                    for i in range(3):
+                        i1, i2 = (i + 1) % 3, (i + 2) % 3
+                        for j in range(3):
+                            B3[i, j] = r4[a, i1] * A3[i2, j] - r4[a, i2] * A3[i1, j]
+                for i in range(3):
+                    for j in range(3):
+                        k = V * (lam * h4[a, i] * h4[b, j] + mu * h4[b, i] * h4[a, j])
+                        c = beta * V * (lam * n4[a, i] * n4[b, j] + mu * n4[b, i] * n4[a, j])
+                        if i == j:
+                            k += V * mu * gg
+                            c += beta * V * mu * nn
+                            if alpha != 0.0:
+                                c += fac * ((1.0 if a == b else 0.0) - 0.25)
+                        if alpha != 0.0:
+                            c += fac * B3[i, j]
+                        Ke[3 * a + i, 3 * b + j] = k
+                        Ce[3 * a + i, 3 * b + j] = c
+        sc = scatter[e]
+        for r in range(12):
+            for c in range(12):
+                K_data[sc[r, c]] += Ke[r, c]
+                C_data[sc[r, c]] += Ce[r, c]
+    return 0
+
+
+@numba.njit(numba.float64(_f8_2, numba.int64[:, ::1], _f8_3, _f8_1, numba.float64, numba.float64, _f8_2, _f8_1,
+                          _f8_3), **_OPTS)
+def tet_stress_kernel(x, tets, G, vol, lam, mu, sig, det, R_out):
+    """Co-rotated stress of every tetrahedron at positions x (N, 3) [m]: sig (E, 6) = [σ_xx, σ_yy, σ_zz, σ_xy, σ_yz,
+    σ_xz] [Pa] of σ = λ tr(ε) I + 2μ ε in the element frame, ε = sym(RᵀF) − I (polar R); det (E,) = det F;
+    R_out (E, 3, 3) the element rotations (when it has E rows).  Returns the strain energy
+    Σ V (μ ε:ε + ½ λ tr(ε)²) [J]."""
+    M9 = np.empty((6, 3, 3))
+    F, cofF, X, C, R, S = M9[0], M9[1], M9[2], M9[3], M9[4], M9[5]
+    W = 0.0
+    for e in range(tets.shape[0]):
+        _tet_gradient(x, tets, G, e, F)
+        detF = _cof_det(F, cofF)
+        det[e] = detF
+        _polar_rotation(F, cofF, detF, X, C, R)
+        if R_out.shape[0] > 0:
+            for i in range(3):
+                for j in range(3):
+                    R_out[e, i, j] = R[i, j]
+        for i in range(3):
+            for j in range(3):
+                S[i, j] = R[0, i] * F[0, j] + R[1, i] * F[1, j] + R[2, i] * F[2, j]
+        e00, e11, e22 = S[0, 0] - 1.0, S[1, 1] - 1.0, S[2, 2] - 1.0
+        e01, e12, e02 = 0.5 * (S[0, 1] + S[1, 0]), 0.5 * (S[1, 2] + S[2, 1]), 0.5 * (S[0, 2] + S[2, 0])
+        tr = e00 + e11 + e22
+        sig[e, 0] = lam * tr + 2.0 * mu * e00
+        sig[e, 1] = lam * tr + 2.0 * mu * e11
+        sig[e, 2] = lam * tr + 2.0 * mu * e22
+        sig[e, 3] = 2.0 * mu * e01
+        sig[e, 4] = 2.0 * mu * e12
+        sig[e, 5] = 2.0 * mu * e02
+        W += vol[e] * (mu * (e00 * e00 + e11 * e11 + e22 * e22 + 2.0 * (e01 * e01 + e12 * e12 + e02 * e02))
+                       + 0.5 * lam * tr * tr)
+    return W
 
 
 # ----------------------------------------------------------------------------------------------------------------
@@ -822,29 +1107,26 @@ def newton_update_kernel(r, free, Lp, Li, Lx, Up, Ui, Ux, Ud, perm_r, perm_c, wo
                          a_vec, a_g):
     """One Newton update of the generalized-α accelerations from the residual r (ndof,).
 
-    y = A_ff⁻¹ r_f with the sparse LU Pr A_ff Pc = L U of the Newton matrix (CSC factors: L unit lower
-    (Lp, Li, Lx), U upper (Up, Ui, Ux) with diagonal Ud; A_ff x = b ⇔ L U z = Pr b, x = Pc z, i.e.
-    (Pr b)[perm_r[i]] = b[i], x[i] = z[perm_c[i]]).  Prescribed grasps (Lam empty): a_f −= y.  Attached
-    grasps: the Schur complement on the grasp coordinates, (S_obj + diag(Λ_k)) δā = r_g − T3 y (Gaussian
-    elimination with partial pivoting, 6m unknowns), a_f −= y − X δā, ā −= δā (``dynamics`` docstring)."""
+    y = A_ff⁻¹ r_f with the sparse LU Pr A_ff Pc = L U of the Newton matrix (CSR factors, row-oriented
+    substitution: the strictly lower part of the unit lower L (Lp, Li, Lx), the strictly upper part of U (Up, Ui,
+    Ux) and U's diagonal Ud;
+    A_ff x = b ⇔ L U z = Pr b, x = Pc z, i.e. (Pr b)[perm_r[i]] = b[i], x[i] = z[perm_c[i]]).  Prescribed grasps
+    (Lam empty): a_f −= y.  Attached grasps: the Schur complement on the grasp coordinates,
+    (S_obj + diag(Λ_k)) δā = r_g − T3 y (Gaussian elimination with partial pivoting, 6m unknowns),
+    a_f −= y − X δā, ā −= δā (``dynamics`` docstring)."""
     n = free.size
     for i in range(n):
         work[perm_r[i]] = r[free[i]]
-    for j in range(n):                                  # L z = Pr b (unit diagonal)
-        wj = work[j]
-        if wj != 0.0:
-            for p in range(Lp[j], Lp[j + 1]):
-                i = Li[p]
-                if i > j:
-                    work[i] -= Lx[p] * wj
-    for j in range(n - 1, -1, -1):                      # U z = …
-        wj = work[j] / Ud[j]
-        work[j] = wj
-        if wj != 0.0:
-            for p in range(Up[j], Up[j + 1]):
-                i = Ui[p]
-                if i < j:
-                    work[i] -= Ux[p] * wj
+    for i in range(n):                                  # L z = Pr b (unit diagonal)
+        acc = work[i]
+        for p in range(Lp[i], Lp[i + 1]):
+            acc -= Lx[p] * work[Li[p]]
+        work[i] = acc
+    for i in range(n - 1, -1, -1):                      # U z = …
+        acc = work[i]
+        for p in range(Up[i], Up[i + 1]):
+            acc -= Ux[p] * work[Ui[p]]
+        work[i] = acc / Ud[i]
     for i in range(n):
         y[i] = work[perm_c[i]]
     m = Lam.shape[0]
@@ -893,7 +1175,7 @@ def newton_update_kernel(r, free, Lp, Li, Lx, Up, Ui, Ux, Ud, perm_r, perm_c, wo
         a_g[i // 6, i % 6] -= dg[i]
 
 
-KERNELS = (beam_von_mises_kernel, tet_von_mises_kernel, beam_kinematics_kernel, beam_forces_kernel, so3_exp_kernel,
+KERNELS = (beam_von_mises_kernel, tet_von_mises_kernel, tet_forces_kernel, tet_stress_kernel, beam_kinematics_kernel, beam_forces_kernel, so3_exp_kernel,
            newmark_update_kernel, apply_grasps_kernel, inertia_kernel, ga_residual_kernel, grasp_wrench_kernel,
            frames_constant_acceleration_kernel, newton_update_kernel)
 

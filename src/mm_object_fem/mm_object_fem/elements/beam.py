@@ -371,7 +371,7 @@ class CorotationalBeams:
         bad = beam_kinematics_kernel(np.ascontiguousarray(x, dtype=float), np.ascontiguousarray(R, dtype=float),
                                      self.segments, self._y0, self._frames0_c, self.lengths0, V, M3, SC, p, Om, B, Bl)
         if bad:
-            raise ValueError(f"segment {bad - 1}: zero current length")
+            self._raise_bad_segment(x, bad - 1)
         return BeamKinematics(*(V[:, i] for i in range(10)), *(M3[:, i] for i in range(5)),
                               *(SC[:, i] for i in range(7)), p, Om, B, Bl)
 
@@ -435,7 +435,13 @@ class CorotationalBeams:
                                  self._m_e, self._rot_diag_e, alpha, beta, level, self.pattern.scatter,
                                  f_el, f_d, K_data, C_data)
         if bad:
-            raise ValueError(f"segment {bad - 1}: zero current length")
+            self._raise_bad_segment(x, bad - 1)
+
+    def _raise_bad_segment(self, x: np.ndarray, e: int) -> None:
+        a, b = self.segments[e]
+        if not np.all(np.isfinite(x[[a, b]])):
+            raise FloatingPointError(f"segment {e}: non-finite node position (nodes {a}, {b})")
+        raise ValueError(f"segment {e}: zero current length")
 
     def strain_energy(self, x: np.ndarray, R: np.ndarray | None = None) -> float:
         """Elastic strain energy ½ Σ p_eᵀ K_e p_e of the co-rotated local deformations [J]."""

@@ -28,7 +28,7 @@ element's rigid rotation first:
 
 Robustness: R is computed with a vectorised Newton iteration X ← ½(γX + γ⁻¹X⁻ᵀ) from X = F
 (Higham 1986; determinant scaling γ in the first step), which converges quadratically to the
-orthogonal polar factor; the stopping rule uses det X − 1 ≥ ‖X − R‖₂ (see :func:`_polar`) and
+orthogonal polar factor; the stopping rule uses det X − 1 ≥ ‖X − R‖₂ (``kernels._polar_rotation``) and
 leaves an error ≤ 1e-15 (2 steps at strains ≲ 1e-4, 3 up to ~1e-2, 4 at 0.1).  Elements with
 det F ≤ 1e-6 (inverted, flat, or nearly so) and any element not converged after 30 steps use
 a batched SVD F = U Σ Vᵀ instead, with the reflection fix of Irving et al. (2004): if
@@ -76,18 +76,10 @@ damping of whole-body vibrations needs the body's (not the element's) rigid moti
 which is a dense rank-6 correction and does not fit a sparse element C.  Elements with
 det F < 0.05 (crushed or inverted) use n_a = R g_a instead of F⁻ᵀ g_a to stay bounded.
 
-Performance: all per-element work is vectorised over elements in a structure-of-arrays
-layout (components first, elements last) and done in batches of 4096 elements that stay in
-cache.  F = Σ_a x_a ⊗ g_a of all elements is one product with a precomputed sparse operator B
-(9E × ndof), the nodal forces are one product with Bᵀ (no scatter loops).  The CSR pattern
-(3×3 node blocks; element upper blocks summed by a precomputed 0/1 matrix, then mirrored) is
-built once and shared by M, K0, K and C; an assembly only fills the data array, and
-``tangent=False`` skips it for residual-only calls.  Measured on a 2-core VM (box meshes,
-strain 1e-3 + large rotation): 1.2k DOF / 1.5k tets 0.33 ms forces only (0.55 ms with β
-damping, 0.83 ms with α and β), 0.90 ms with K (1.7 ms with K and C); 54k DOF / 96k tets
-24 ms forces only, 69 ms with K — linear in the number of tets (≈ 0.2-0.25 µs per tet for the
-elastic force).  Memory: B and Bᵀ ≈ 0.9 kB per tet, the reused assembly scratch 80·ncol bytes
-per tet (ncol = 9 for K, up to 19 for C): ~0.1 GB at 100k tets.
+Implementation: one compiled loop over the elements (``kernels.tet_forces_kernel``: polar decomposition,
+force, damping and, when asked, the tangents K and C added straight into the data arrays of the group's fixed
+CSR pattern, ``assembly.Pattern``), and ``kernels.tet_stress_kernel`` for stress and strain energy.  F is
+formed from edge vectors (x_a − x_0), so a large common offset or drift costs no precision.
 """
 
 from __future__ import annotations
@@ -96,151 +88,14 @@ import numpy as np
 import scipy.sparse as sp
 
 from ..assembly import Pattern
-from ..kernels import tet_von_mises_kernel
+from ..kernels import tet_forces_kernel, tet_stress_kernel, tet_von_mises_kernel
 from ..meshes import check_connected
 from .base import InternalForces
 
 _NO_GRADIENT = np.zeros((0, 6))
+_NO_R = np.zeros((0, 3, 3))
 
 __all__ = ["CorotationalTets"]
-
-# local node pairs (a <= b) of the 10 upper 3x3 blocks of a 12x12 element matrix
-_PA = np.array([0, 1, 2, 3, 0, 0, 0, 1, 1, 2])
-_PB = np.array([0, 1, 2, 3, 1, 2, 3, 2, 3, 3])
-_DIAG = _PA == _PB
-_TRANSPOSE = np.array([0, 3, 6, 1, 4, 7, 2, 5, 8])    # row-major 3x3 index of the transpose
-
-
-_NEWTON_TOL = 4.5e-8     # det X − 1 below this: one more Newton step leaves an error ≤ 1e-15
-_NEWTON_MAXIT = 30
-_DET_SVD = 1e-6          # det F below this -> SVD path with reflection fix
-_DET_SPATIAL = 0.05      # det F below this -> damping uses R g_a instead of F^-T g_a
-_CHUNK = 4096            # elements per vectorised batch (keeps the working set in L2 cache)
-_BLOCK_CHUNK = 1024      # elements per batch when computing 12x12 element matrices
-
-
-def _mul(A: np.ndarray, B: np.ndarray) -> np.ndarray:
-    """Batched 3x3 product A B in SoA layout: A, B (3, 3, n) -> (3, 3, n)."""
-    C = A[:, 0:1] * B[0:1]
-    C += A[:, 1:2] * B[1:2]
-    C += A[:, 2:3] * B[2:3]
-    return C
-
-
-def _apply_to_gradients(A: np.ndarray, G: np.ndarray) -> np.ndarray:
-    """A g_a for the 4 nodes: A (3, 3, n), G (4, 3, n) -> (4, 3, n)."""
-    H = A[None, :, 0] * G[:, None, 0]
-    H += A[None, :, 1] * G[:, None, 1]
-    H += A[None, :, 2] * G[:, None, 2]
-    return H
-
-
-def _inv_sym(J: np.ndarray) -> np.ndarray:
-    """Inverse of symmetric 3x3 matrices J (3, 3, n) via the cofactors."""
-    c00 = J[1, 1] * J[2, 2] - J[1, 2] * J[1, 2]
-    c01 = J[0, 2] * J[1, 2] - J[0, 1] * J[2, 2]
-    c02 = J[0, 1] * J[1, 2] - J[0, 2] * J[1, 1]
-    c11 = J[0, 0] * J[2, 2] - J[0, 2] * J[0, 2]
-    c12 = J[0, 1] * J[0, 2] - J[0, 0] * J[1, 2]
-    c22 = J[0, 0] * J[1, 1] - J[0, 1] * J[0, 1]
-    inv_det = 1.0 / (J[0, 0] * c00 + J[0, 1] * c01 + J[0, 2] * c02)
-    out = np.empty_like(J)
-    for (i, j), c in zip([(0, 0), (0, 1), (0, 2), (1, 1), (1, 2), (2, 2)], [c00, c01, c02, c11, c12, c22]):
-        np.multiply(c, inv_det, out=out[i, j])
-        if i != j:
-            out[j, i] = out[i, j]
-    return out
-
-
-def _fill(P: np.ndarray) -> None:
-    """Periodic padding of a (5, 5, n) buffer holding a 3x3 matrix in P[:3, :3]."""
-    P[3:5, :3] = P[0:2, :3]
-    P[:, 3:5] = P[:, 0:2]
-
-
-def _cofdet(P: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """Cofactor matrix (3, 3, n) and determinant (n,) of the padded matrix P (5, 5, n).
-
-    cof_ij = A_{i+1,j+1} A_{i+2,j+2} − A_{i+1,j+2} A_{i+2,j+1} (indices mod 3) = (det A) A⁻ᵀ.
-    """
-    c = P[1:4, 1:4] * P[2:5, 2:5]
-    c -= P[1:4, 2:5] * P[2:5, 1:4]
-    d = P[0, 0] * c[0, 0] + P[0, 1] * c[0, 1] + P[0, 2] * c[0, 2]
-    return c, d
-
-
-def _svd_rotation(F: np.ndarray) -> np.ndarray:
-    """Proper rotation of the polar decomposition of F (n, 3, 3) via SVD with reflection fix."""
-    U, _, Vt = np.linalg.svd(F)
-    R = U @ Vt
-    neg = np.linalg.det(R) < 0.0
-    if neg.any():
-        U[neg, :, 2] *= -1.0                     # column of the smallest singular value
-        R[neg] = U[neg] @ Vt[neg]
-    return R
-
-
-def _polar(F: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """Rotation R of the polar decomposition F = R S, batched over elements (SoA layout).
-
-    Parameters
-    ----------
-    F : (3, 3, n) deformation gradients.
-
-    Returns
-    -------
-    R : (3, 3, n) proper rotations (world ← co-rotated element frame).
-    cofF : (3, 3, n) cofactor matrix of F (F⁻ᵀ = cofF / detF).
-    detF : (n,) det F.
-
-    Newton iteration X ← ½(γX + γ⁻¹X⁻ᵀ) from X = F (X⁻ᵀ = cof X / det X), determinant scaling
-    γ = |det X|^(-1/3) in the first step only.  Every later iterate has all singular values
-    σ ≥ 1, so its error e = max|σ − 1| = ‖X − R‖₂ is bounded by det X − 1 (computed anyway),
-    and one more step gives e' = (σ−1)²/(2σ) ≤ e²/2.  Hence: stop without a step when
-    det − 1 ≤ 1e-15, or after the step taken at det − 1 ≤ 4.5e-8 (e' ≤ 1e-15).  Elements with
-    det F ≤ 1e-6 (inverted / flat) or not converged after 30 steps use :func:`_svd_rotation`.
-    """
-    n = F.shape[2]
-    Ap = np.empty((5, 5, n))
-    Bp = np.empty((5, 5, n))
-    Ap[:3, :3] = F
-    _fill(Ap)
-    cofF, detF = _cofdet(Ap)
-    bad = detF <= _DET_SVD
-    nbad = int(np.count_nonzero(bad))
-    det = np.where(bad, 1.0, detF) if nbad else detF
-    g = np.cbrt(det)
-    X = Bp[:3, :3]
-    np.multiply(Ap[:3, :3], 0.5 / g, out=X)
-    X += cofF * (0.5 * g / det)
-    if nbad:
-        X[:, :, bad] = np.eye(3)[:, :, None]                  # parked; replaced by the SVD below
-    Ap, Bp = Bp, Ap
-    converged = False
-    for _ in range(_NEWTON_MAXIT):
-        _fill(Ap)
-        c, d = _cofdet(Ap)
-        err = d.max() - 1.0                                   # ≥ max_e ‖X_e − R_e‖₂
-        if err <= 1e-15:
-            converged = True
-            break
-        X = Bp[:3, :3]
-        np.multiply(Ap[:3, :3], 0.5, out=X)
-        c *= 0.5 / d
-        X += c
-        Ap, Bp = Bp, Ap
-        if err <= _NEWTON_TOL:
-            converged = True
-            break
-    R = Ap[:3, :3]
-    if not converged:                                         # stragglers: SVD for those
-        _fill(Ap)
-        bad = bad | (_cofdet(Ap)[1] - 1.0 > _NEWTON_TOL)
-        nbad = 1
-    if nbad:
-        idx = np.flatnonzero(bad)
-        R[:, :, idx] = _svd_rotation(F[:, :, idx].transpose(2, 0, 1)).transpose(1, 2, 0)
-    return R, cofF, detF
 
 
 class CorotationalTets:
@@ -285,9 +140,8 @@ class CorotationalTets:
 
     Notes
     -----
-    K, C and the consistent M all have the same CSR pattern (3×3 node blocks, sorted indices,
-    explicit zeros kept), so sums like M + γhC + βh²K stay cheap.  An instance reuses one
-    assembly scratch buffer: do not call it from several threads at once.
+    K, C and the consistent M all have the same CSR pattern (``pattern``: 3×3 node blocks, sorted indices,
+    explicit zeros kept), so sums like M + γhC + βh²K are sums of data arrays.
 
     Methods
     -------
@@ -367,8 +221,7 @@ class CorotationalTets:
         self.damping_mass = damping_mass
         self._volumes = vol.copy()
 
-        # internal node order: ascending per tet (element matrices are order-free); then every
-        # local pair a < b maps to a global upper block (p < q)
+        # internal node order: ascending per tet (element matrices are order-free)
         Ts = np.sort(T, axis=1)
         Ps = X[Ts]
         Dm = (Ps[:, 1:] - Ps[:, :1]).transpose(0, 2, 1)
@@ -376,186 +229,14 @@ class CorotationalTets:
         G = np.empty((self.n_elements, 4, 3))
         G[:, 1:] = Dinv
         G[:, 0] = -Dinv.sum(1)
-        self._tT = np.ascontiguousarray(Ts.T)                     # (4, E)
-        self._G = np.ascontiguousarray(G.transpose(1, 2, 0))      # (4, 3, E) [a, j, e]
-        V = np.abs(vol)
-        self._V = V
-        self._lamV = self.lam * V
-        self._muV = self.mu * V
-        self._c_damp = density * V / (20.0 if damping_mass == "consistent" else 4.0)
-        self._dof = (3 * self._tT[:, None, :] + np.arange(3)[None, :, None]).astype(np.intp)  # (4,3,E)
-        r0 = Ps - Ps.mean(1, keepdims=True)                      # (E, 4, 3) X_a − X̄
-        self._Theta0 = np.ascontiguousarray(np.einsum("eai,eaj->ije", r0, r0))  # Σ_a r_a r_aᵀ
-        # g_a · g_b of the 10 upper pairs (10, E)
-        self._gg = (self._G[_PA] * self._G[_PB]).sum(1)
-        self._build_pattern()
-        self.pattern = Pattern((3 * T[:, :, None] + np.arange(3)).reshape(-1, 12), self.ndof)
-        assert np.array_equal(self.pattern.indices, self._indices) and np.array_equal(self.pattern.indptr, self._indptr)
-        self._build_gradient_operator()
+        self._T = np.ascontiguousarray(Ts)                         # (E, 4)
+        self._G = np.ascontiguousarray(G)                          # (E, 4, 3) [e, a, j] = ∂N_a/∂X_j [1/m]
+        self._V = np.ascontiguousarray(np.abs(vol))
+        self._c_damp = density * self._V / (20.0 if damping_mass == "consistent" else 4.0)
+        self.pattern = Pattern((3 * Ts[:, :, None] + np.arange(3)).reshape(-1, 12), self.ndof)
+        self.nnz = self.pattern.nnz
         self._K0 = None
         self._M = {}
-        self._scratch = np.empty((0, 10, self.n_elements))
-
-    # ------------------------------------------------------------------ sparsity pattern
-    def _build_pattern(self) -> None:
-        """CSR pattern of 3×3 node blocks; element upper blocks -> unique upper blocks -> CSR."""
-        N, E = self.n_nodes, self.n_elements
-        p = self._tT[_PA]                                         # (10, E), p <= q
-        q = self._tT[_PB]
-        key = p.astype(np.int64) * N + q
-        ukey, inv = np.unique(key.ravel(), return_inverse=True)
-        nub = ukey.size
-        bp, bq = ukey // N, ukey % N
-        inv = inv.reshape(10, E)
-        # 0/1 matrix summing element-block data (column k*E + e, pair k of element e) per upper block
-        self._sum = sp.csr_matrix((np.ones(10 * E), (inv.ravel(), np.arange(10 * E))), shape=(nub, 10 * E))
-        self._nub = nub
-        # Σ_e V (g_a·g_b) per upper block (the μ (g_a·g_b) I part of R Kₑ Rᵀ is rotation-free)
-        self._GG0 = self._sum @ (self._V[None, :] * self._gg).ravel()
-        # full block list: upper (p, q) and mirrored (q, p) for p < q
-        off = bp != bq
-        ub = np.arange(nub)
-        i3, j3 = np.meshgrid(np.arange(3), np.arange(3), indexing="ij")
-        i3, j3 = i3.ravel(), j3.ravel()
-        rows_u = (3 * bp[:, None] + i3[None]).ravel()
-        cols_u = (3 * bq[:, None] + j3[None]).ravel()
-        src_u = (9 * ub[:, None] + 3 * i3[None] + j3[None]).ravel()
-        uo = ub[off]
-        rows_l = (3 * bq[off][:, None] + i3[None]).ravel()
-        cols_l = (3 * bp[off][:, None] + j3[None]).ravel()
-        src_l = (9 * uo[:, None] + 3 * j3[None] + i3[None]).ravel()   # transposed entry
-        rows = np.concatenate([rows_u, rows_l])
-        cols = np.concatenate([cols_u, cols_l])
-        src = np.concatenate([src_u, src_l])
-        order = np.lexsort((cols, rows))
-        src = src[order]
-        self._perm = (src % 9) * nub + src // 9                   # into the (9, nub) block data
-        ndof = self.ndof
-        idx_dtype = np.int32 if max(ndof, rows.size) < 2 ** 31 - 1 else np.int64
-        self._indices = cols[order].astype(idx_dtype)
-        self._indptr = np.concatenate([[0], np.cumsum(np.bincount(rows, minlength=ndof))]).astype(idx_dtype)
-        self.nnz = self._perm.size
-
-    def _assemble(self, fill, ncol: int, finish) -> sp.csr_matrix:
-        """Assemble a symmetric matrix with the shared CSR pattern from per-element block data.
-
-        ``fill(sl, W)`` writes ``ncol`` numbers per element upper block into W (ncol, 10, n)
-        for the elements in slice sl (cache-sized batches, SoA: elements last); the
-        pre-built 0/1 summation matrix adds them per global upper block, U (ncol, nub);
-        ``finish(U)`` turns that into the 9 entries of each 3×3 upper block (9, nub), which are
-        mirrored into CSR order by one gather.  Because λ, μ, ρ are uniform in the group,
-        λ Σ_e V h_a h_bᵀ + μ (Σ_e V h_a h_bᵀ)ᵀ is formed after the sum, so an element
-        contributes one outer product per block instead of two.
-        """
-        E = self.n_elements
-        if self._scratch.shape[0] < ncol:                        # reused: no page faults per call
-            self._scratch = np.empty((ncol, 10, E))
-        W = self._scratch[:ncol]
-        for s0 in range(0, E, _BLOCK_CHUNK):
-            sl = slice(s0, min(s0 + _BLOCK_CHUNK, E))
-            fill(sl, W[:, :, sl])
-        U = np.empty((ncol, self._nub))
-        for c in range(ncol):
-            U[c] = self._sum @ W[c].ravel()
-        data = np.ascontiguousarray(finish(U)).ravel()[self._perm]
-        return self._csr(data)
-
-    def _csr(self, data: np.ndarray) -> sp.csr_matrix:
-        """CSR matrix with the cached pattern (own copies of the index arrays, so in-place
-        operations such as ``eliminate_zeros`` on one result cannot corrupt the others)."""
-        A = sp.csr_matrix((data, self._indices.copy(), self._indptr.copy()), shape=(self.ndof, self.ndof),
-                          copy=False)
-        A.has_sorted_indices = True
-        return A
-
-    def _finish_elastic(self, U9: np.ndarray, diag: np.ndarray | None, scale: float = 1.0) -> np.ndarray:
-        """scale · (λ U + μ Uᵀ + μ diag I) per upper block; U9 (9, nub) row-major 3×3, diag (nub,)."""
-        B = (scale * self.lam) * U9
-        B += (scale * self.mu) * U9[_TRANSPOSE]
-        if diag is not None:
-            B[[0, 4, 8]] += (scale * self.mu) * diag
-        return B
-
-    @staticmethod
-    def _outer_into(W9: np.ndarray, A: np.ndarray, B: np.ndarray, accumulate: bool = False) -> None:
-        """W9 (9, 10, n) (=|+=) A_i B_j of the 10 pairs; A, B (10, 3, n)."""
-        out = np.reshape(W9, (3, 3) + W9.shape[1:], copy=False)
-        At = A.transpose(1, 0, 2)[:, None]
-        Bt = B.transpose(1, 0, 2)[None]
-        if accumulate:
-            out += At * Bt
-        else:
-            np.multiply(At, Bt, out=out)
-
-    def _fill_stiffness(self, H: np.ndarray, sl: slice, W: np.ndarray) -> None:
-        """V h_a h_bᵀ of the 10 upper pairs into W[0:9]; H (4, 3, n) = R g_a."""
-        self._outer_into(W[0:9], (H * self._V[sl])[_PA], H[_PB])
-
-    def _fill_damping(self, Nsp: np.ndarray, Rn: np.ndarray | None, S: np.ndarray | None, sl: slice,
-                      W: np.ndarray, alpha: float, beta: float) -> None:
-        """Per-element data of C for the 10 upper pairs (see :meth:`_damping_matrix`).
-
-        Rows 0-8: V n_a n_bᵀ (β part, if β ≠ 0); next 9 (if α ≠ 0): αc times
-        r_b u_aᵀ − (S r_b) r_aᵀ + (r_a·r_b) S with S = J⁻¹, u_a = tr(S) r_a − S r_a; last: the
-        coefficient of I, β μ V (n_a·n_b) + αc[(δ_ab − ¼) + (S r_a)·r_b − (r_a·r_b) tr S].
-        (The α rows are αc Q_ab = αc[(δ_ab − ¼) I + [r_a]× J⁻¹ [r_b]×], written out.)
-        """
-        diag = W[-1]
-        diag.fill(0.0)
-        c0 = 0
-        if beta != 0.0:
-            Na, Nb = Nsp[_PA], Nsp[_PB]
-            V = self._V[sl]
-            self._outer_into(W[0:9], Na * V, Nb)
-            diag += (beta * self.mu) * V * (Na * Nb).sum(1)
-            c0 = 9
-        if alpha != 0.0:
-            ac = alpha * self._c_damp[sl]
-            SR = S[None, :, 0] * Rn[:, None, 0]
-            SR += S[None, :, 1] * Rn[:, None, 1]
-            SR += S[None, :, 2] * Rn[:, None, 2]                  # (4, 3, n) S r_a
-            trS = S[0, 0] + S[1, 1] + S[2, 2]
-            Ra, Rb = Rn[_PA], Rn[_PB]
-            rr = (Ra * Rb).sum(1)                                 # (10, n)
-            U = (Rn * trS - SR) * ac                              # αc u_a
-            Q = W[c0:c0 + 9]
-            self._outer_into(Q, Rb, U[_PA])
-            self._outer_into(Q, -SR[_PB] * ac, Ra, accumulate=True)
-            Q += (rr * ac)[None] * S.reshape(9, 1, -1)
-            diag += ac * (np.where(_DIAG, 0.75, -0.25)[:, None] + (SR[_PA] * Rb).sum(1) - rr * trS)
-
-    def _damping_matrix(self, FinvT_all, A_all, Theta_all, alpha: float, beta: float) -> sp.csr_matrix:
-        """C = β Σ_e V Ñᵀ D Ñ + α Σ_e c Q: blocks β[λ X + μ Xᵀ] + αc Q_ab with X = Σ V n_a n_bᵀ."""
-        G = self._G
-
-        def fill(sl, W):
-            Gs = G[:, :, sl]
-            Nsp = _apply_to_gradients(FinvT_all[:, :, sl], Gs) if beta != 0.0 else None
-            if alpha != 0.0:
-                Rn = _apply_to_gradients(A_all[:, :, sl], Gs)    # r_a = F Θ0 g_a
-                Th = Theta_all[:, :, sl]
-                J = -Th
-                trT = Th[0, 0] + Th[1, 1] + Th[2, 2]
-                for i in range(3):
-                    J[i, i] += trT
-                S = _inv_sym(J)                                   # J⁻¹, J = tr(Θ) I − Θ
-            else:
-                Rn = S = None
-            self._fill_damping(Nsp, Rn, S, sl, W, alpha, beta)
-
-        def finish(U):
-            c0 = 0
-            B = np.zeros((9, U.shape[1]))
-            if beta != 0.0:
-                B += self._finish_elastic(U[0:9], None, beta)
-                c0 = 9
-            if alpha != 0.0:
-                B += U[c0:c0 + 9]
-            B[[0, 4, 8]] += U[-1]
-            return B
-
-        ncol = 1 + (9 if beta != 0.0 else 0) + (9 if alpha != 0.0 else 0)
-        return self._assemble(fill, ncol, finish)
 
     # ------------------------------------------------------------------ protocol
     def element_volumes(self) -> np.ndarray:
@@ -574,99 +255,29 @@ class CorotationalTets:
         if key not in self._M:
             m = self.density * self._V
             if lumped:
-                d = np.bincount(self._tT.ravel(), weights=np.tile(0.25 * m, 4), minlength=self.n_nodes)
+                d = np.bincount(self._T.ravel(), weights=np.repeat(0.25 * m, 4), minlength=self.n_nodes)
                 self._M[key] = sp.diags(np.repeat(d, 3), format="csr")
             else:
-                w = np.where(_DIAG, 2.0, 1.0)[:, None] / 20.0
-
-                def fill(sl, W):
-                    W[0] = w * m[sl]
-
-                def finish(U):
-                    B = np.zeros((9, U.shape[1]))
-                    B[[0, 4, 8]] = U[0]
-                    return B
-                self._M[key] = self._assemble(fill, 1, finish)
+                blocks = (m[:, None, None] / 20.0) * np.kron(np.eye(4) + 1.0, np.eye(3))[None]
+                self._M[key] = self.pattern.csr(self.pattern.assemble(blocks))
         return self._M[key].copy()
 
     def stiffness_matrix(self) -> sp.csr_matrix:
-        """Linear stiffness K0 (ndof, ndof) [N/m] = Σ ∫BᵀDB dV in the reference configuration."""
+        """Linear stiffness K0 (ndof, ndof) [N/m] = Σ ∫BᵀDB dV in the reference configuration (the tangent at
+        the reference, where R = I)."""
         if self._K0 is None:
-            self._K0 = self._assemble(lambda sl, W: self._fill_stiffness(self._G[:, :, sl], sl, W), 9,
-                                      lambda U: self._finish_elastic(U, self._GG0))
+            self._K0 = self.internal_forces(self.nodes0, None).K
         return self._K0.copy()
 
-    # ------------------------------------------------------------------ per-chunk kernels
-    def _build_gradient_operator(self) -> None:
-        """Sparse B (9E × ndof): x ↦ F = Σ_a x_a ⊗ g_a of every element, and Bᵀ: P ↦ f_a = P g_a.
-
-        Rows are laid out chunk by chunk, component-major inside a chunk: the F of chunk
-        [s, s+n) is the contiguous slice [9s, 9(s+n)) and reshapes to (3, 3, n) without copy.
-        """
-        E = self.n_elements
-        e = np.arange(E)
-        s = (e // _CHUNK) * _CHUNK
-        n = np.minimum(_CHUNK, E - s)
-        rows, cols, vals = [], [], []
-        for i in range(3):
-            for j in range(3):
-                r = 9 * s + (3 * i + j) * n + (e - s)
-                for a in range(4):
-                    rows.append(r)
-                    cols.append(self._dof[a, i])
-                    vals.append(self._G[a, j])
-        B = sp.csr_matrix((np.concatenate(vals), (np.concatenate(rows), np.concatenate(cols))),
-                          shape=(9 * E, self.ndof))
-        self._B = B
-        self._BT = B.T.tocsr()
-
     def _check_positions(self, x: np.ndarray, name: str = "x") -> np.ndarray:
-        """Validate (N, 3) and return it flattened, shifted by its mean.
-
-        The shift changes no gradient (Σ_a g_a = 0) but keeps F = Σ_a x_a ⊗ g_a free of the
-        cancellation error of a large common offset (an object 10 m or 100 m from the origin,
-        a fast common drift velocity).
-        """
-        x = np.asarray(x, dtype=float)
+        """Validate (N, 3) finite positions (or velocities) and return them as a contiguous float array."""
+        x = np.ascontiguousarray(x, dtype=float)
         if x.shape != (self.n_nodes, 3):
             raise ValueError(f"{name}: must have shape ({self.n_nodes}, 3) (got {x.shape})")
-        c = x.mean(axis=0)
-        if not np.isfinite(c).all() or not np.isfinite(x).all():
+        if not np.isfinite(x).all():
             bad = int(np.flatnonzero(~np.isfinite(x).all(axis=1))[0])
             raise ValueError(f"{name}: node {bad} is not finite ({x[bad]})")
-        return (x - c).ravel()
-
-    def _chunks(self):
-        E = self.n_elements
-        for s in range(0, E, _CHUNK):
-            yield slice(s, min(s + _CHUNK, E))
-
-    @staticmethod
-    def _view(flat: np.ndarray, sl: slice) -> np.ndarray:
-        """(3, 3, n) view of the chunk sl of a chunk-blocked (9E,) array."""
-        return flat[9 * sl.start:9 * sl.stop].reshape(3, 3, sl.stop - sl.start)
-
-    def _sigma_V(self, F: np.ndarray, R: np.ndarray, sl: slice) -> np.ndarray:
-        """V σ_local (3, 3, n) [N m]: σ = λ tr(ε) I + 2με with ε = sym(RᵀF) − I."""
-        S = R[0][:, None] * F[0][None]                            # S_ij = Σ_k R_ki F_kj
-        S += R[1][:, None] * F[1][None]
-        S += R[2][:, None] * F[2][None]
-        sig = S + S.transpose(1, 0, 2)
-        muV = self._muV[sl]
-        sig *= muV
-        coef = self._lamV[sl] * (S[0, 0] + S[1, 1] + S[2, 2] - 3.0) - 2.0 * muV
-        for i in range(3):
-            sig[i, i] += coef
-        return sig
-
-    def _piola_V(self, F: np.ndarray, R: np.ndarray, sl: slice, out: np.ndarray) -> None:
-        """V R σ_local (3, 3, n) [N m] into out, without forming S: since S = RᵀF is symmetric,
-        R sym(S) = F and V R σ = 2μV F + (λV(tr S − 3) − 2μV) R, with tr S = Σ_ij R_ij F_ij."""
-        trS = (R * F).sum(axis=(0, 1))
-        muV = self._muV[sl]
-        coef = self._lamV[sl] * (trS - 3.0) - 2.0 * muV
-        np.multiply(F, 2.0 * muV, out=out)
-        out += R * coef
+        return x
 
     # ------------------------------------------------------------------ forces
     def internal_forces(self, x: np.ndarray, v: np.ndarray | None, R: np.ndarray | None = None,
@@ -682,8 +293,7 @@ class CorotationalTets:
         alpha : [1/s]  mass-proportional coefficient (acts on each element's deformation
             velocity, see the module docstring for what that means for global modes)
         beta : [s]  stiffness-proportional coefficient (on the rate of deformation)
-        tangent : when False only the forces are computed and K = C = None (residual-only calls
-            cost about a third of a full call, see the module docstring)
+        tangent : when False only the forces are computed and K = C = None (residual-only calls)
 
         Returns
         -------
@@ -693,117 +303,31 @@ class CorotationalTets:
             Σ R Kₑ Rᵀ, symmetric (the geometric term of ∂R/∂x is omitted, relative size |ε|).
             C (ndof, ndof) csr [N s/m]: ∂f_damping/∂v, exact (f_damping = C v), symmetric PSD.
         """
-        alpha, beta = float(alpha), float(beta)
-        xflat = self._check_positions(x)
-        damp = v is not None and (alpha != 0.0 or beta != 0.0)
-        E = self.n_elements
-        F_all = self._B @ xflat                                   # (9E,) chunk-blocked F
-        P_all = np.empty(9 * E)
-        R_all = np.empty((3, 3, E)) if tangent else None
-        if damp:
-            Fd_all = self._B @ self._check_positions(v, "v")      # Ḟ
-            Pd_all = np.empty(9 * E)
-            FinvT_all = np.empty((3, 3, E)) if beta != 0.0 else None
-            if alpha != 0.0:
-                A_all = np.empty((3, 3, E))
-                Theta_all = np.empty((3, 3, E))
-            else:
-                A_all = Theta_all = None
-        for sl in self._chunks():
-            F = self._view(F_all, sl)
-            Rm, cofF, detF = _polar(F)
-            if tangent:
-                R_all[:, :, sl] = Rm
-            self._piola_V(F, Rm, sl, self._view(P_all, sl))
-            if damp:
-                Fd = self._view(Fd_all, sl)
-                Pd = self._view(Pd_all, sl)
-                if beta != 0.0:                                   # β: f_a = τ n_a = (τ F⁻ᵀ) g_a
-                    ok = detF >= _DET_SPATIAL
-                    if ok.all():
-                        FinvT = cofF / detF
-                    else:
-                        FinvT = np.where(ok, cofF / np.where(ok, detF, 1.0), Rm)
-                    FinvT_all[:, :, sl] = FinvT
-                    L = Fd[:, 0][:, None] * FinvT[:, 0][None]     # L = Ḟ F⁻¹
-                    L += Fd[:, 1][:, None] * FinvT[:, 1][None]
-                    L += Fd[:, 2][:, None] * FinvT[:, 2][None]
-                    d = L + L.transpose(1, 0, 2)
-                    d *= 0.5                                      # deformation rate sym(L)
-                    tau = d * ((2.0 * beta) * self._muV[sl])
-                    trd = (beta * self._lamV[sl]) * (d[0, 0] + d[1, 1] + d[2, 2])
-                    for i in range(3):
-                        tau[i, i] += trd
-                    np.multiply(tau[:, 0:1], FinvT[0:1], out=Pd)
-                    Pd += tau[:, 1:2] * FinvT[1:2]
-                    Pd += tau[:, 2:3] * FinvT[2:3]
-                else:
-                    Pd.fill(0.0)
-                if alpha != 0.0:
-                    # α: f_a = αc (v_a − v̄ − ω × r_a), ω the least-squares element spin
-                    Th0 = self._Theta0[:, :, sl]
-                    A = _mul(F, Th0)                              # r_a = F Θ0 g_a
-                    Bv = _mul(Fd, Th0)                            # v_a − v̄ = Ḟ Θ0 g_a
-                    Ft = F.transpose(1, 0, 2)
-                    Th = _mul(A, Ft)                              # Θ = Σ r_a r_aᵀ
-                    LT = _mul(Bv, Ft)                             # Σ (v_a − v̄) r_aᵀ
-                    m0 = LT[2, 1] - LT[1, 2]                      # m = Σ_a r_a × (v_a − v̄)
-                    m1 = LT[0, 2] - LT[2, 0]
-                    m2 = LT[1, 0] - LT[0, 1]
-                    trT = Th[0, 0] + Th[1, 1] + Th[2, 2]
-                    J00, J11, J22 = trT - Th[0, 0], trT - Th[1, 1], trT - Th[2, 2]   # J = tr(Θ) I − Θ
-                    J01, J02, J12 = -Th[0, 1], -Th[0, 2], -Th[1, 2]
-                    c00, c11, c22 = J11 * J22 - J12 * J12, J00 * J22 - J02 * J02, J00 * J11 - J01 * J01
-                    c01, c02, c12 = J02 * J12 - J01 * J22, J01 * J12 - J02 * J11, J01 * J02 - J00 * J12
-                    inv_det = 1.0 / (J00 * c00 + J01 * c01 + J02 * c02)
-                    w = np.empty((3, sl.stop - sl.start))                 # ω = J⁻¹ m (best-fit spin)
-                    np.multiply(c00 * m0 + c01 * m1 + c02 * m2, inv_det, out=w[0])
-                    np.multiply(c01 * m0 + c11 * m1 + c12 * m2, inv_det, out=w[1])
-                    np.multiply(c02 * m0 + c12 * m1 + c22 * m2, inv_det, out=w[2])
-                    Theta_all[:, :, sl] = Th
-                    A_all[:, :, sl] = A
-                    Bv[0] -= w[1] * A[2] - w[2] * A[1]            # Bv − [ω]× A
-                    Bv[1] -= w[2] * A[0] - w[0] * A[2]
-                    Bv[2] -= w[0] * A[1] - w[1] * A[0]
-                    Bv *= alpha * self._c_damp[sl]
-                    Pd += Bv
-        f_el = self._BT @ P_all
-        f_d = self._BT @ Pd_all if damp else np.zeros(self.ndof)
-
+        x = self._check_positions(x)
+        v = np.zeros_like(x) if v is None else self._check_positions(v, "v")
+        f_el, f_d = np.empty(self.ndof), np.empty(self.ndof)
+        K, C = (np.empty(self.nnz), np.empty(self.nnz)) if tangent else (np.empty(0), np.empty(0))
+        self.forces_into(x, None, v, None, float(alpha), float(beta), tangent, f_el, f_d, K, C)
         if not tangent:
             return InternalForces(f_el, f_d, None, None)
-        G = self._G
-        K = self._assemble(
-            lambda sl, W: self._fill_stiffness(_apply_to_gradients(R_all[:, :, sl], G[:, :, sl]), sl, W), 9,
-            lambda U: self._finish_elastic(U, self._GG0))
-        if damp:
-            C = self._damping_matrix(FinvT_all, A_all, Theta_all, alpha, beta)
-        else:
-            C = self._csr(np.zeros(self.nnz))
-        return InternalForces(f_el, f_d, K, C)
+        return InternalForces(f_el, f_d, self.pattern.csr(K), self.pattern.csr(C))
 
-    def forces_into(self, x, R, v, omega, alpha, beta, tangent, f_el, f_d, K_data, C_data):
-        fi = self.internal_forces(x, v, alpha=alpha, beta=beta, tangent=tangent)
-        f_el[:] = fi.f_elastic
-        f_d[:] = fi.f_damping
-        if tangent:
-            K_data[:] = fi.K.data
-            C_data[:] = fi.C.data
+    def forces_into(self, x, R, v, omega, alpha: float, beta: float, tangent: bool, f_el, f_d, K_data, C_data
+                    ) -> None:
+        """:meth:`internal_forces` into preallocated arrays (contiguous float64, shapes unchecked: the
+        integrator's hot path): f_el, f_d (ndof,), and with ``tangent`` the pattern data of K and C (nnz,)."""
+        tet_forces_kernel(x, v, self._T, self._G, self._V, self.lam, self.mu, self._c_damp, alpha, beta,
+                          1 if tangent else 0, self.pattern.scatter, f_el, f_d, K_data, C_data)
 
     # ------------------------------------------------------------------ stress
-    def _local_stresses(self, x: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """σ_local (3, 3, E) [Pa] and R (3, 3, E) at positions x."""
-        xflat = self._check_positions(x)
+    def _stresses(self, x: np.ndarray, rotations: bool = False):
+        """(σ_local (E, 6) [Pa], det F (E,), R (E, 3, 3) or None, strain energy [J]) (``kernels.tet_stress_kernel``)."""
+        x = self._check_positions(x)
         E = self.n_elements
-        sig = np.empty((3, 3, E))
-        R_all = np.empty((3, 3, E))
-        F_all = self._B @ xflat
-        for sl in self._chunks():
-            F = self._view(F_all, sl)
-            Rm, _, _ = _polar(F)
-            R_all[:, :, sl] = Rm
-            sig[:, :, sl] = self._sigma_V(F, Rm, sl) / self._V[sl]
-        return sig, R_all
+        sig, det = np.empty((E, 6)), np.empty(E)
+        R = np.empty((E, 3, 3)) if rotations else _NO_R
+        W = tet_stress_kernel(x, self._T, self._G, self._V, self.lam, self.mu, sig, det, R)
+        return sig, det, (R if rotations else None), W
 
     def strain_energy(self, x: np.ndarray, R: np.ndarray | None = None) -> float:
         """Elastic strain energy [J] W = Σ_e V (μ ε:ε + ½ λ tr(ε)²) of the co-rotated strain.
@@ -812,29 +336,16 @@ class CorotationalTets:
         f_elastic = ∂W/∂x exactly (with the polar R, dW = V σ : d(RᵀF) because σ S is symmetric).
         R is ignored (3-DOF nodes).
         """
-        xflat = self._check_positions(x)
-        F_all = self._B @ xflat
-        W = 0.0
-        for sl in self._chunks():
-            F = self._view(F_all, sl)
-            Rm, _, _ = _polar(F)
-            S = Rm[0][:, None] * F[0][None]
-            S += Rm[1][:, None] * F[1][None]
-            S += Rm[2][:, None] * F[2][None]
-            eps = 0.5 * (S + S.transpose(1, 0, 2))
-            for i in range(3):
-                eps[i, i] -= 1.0
-            tr = eps[0, 0] + eps[1, 1] + eps[2, 2]
-            W += float(self._muV[sl] @ (eps * eps).sum(axis=(0, 1)) + 0.5 * (self._lamV[sl] @ (tr * tr)))
-        return W
+        return float(self._stresses(x)[3])
 
     def stress(self, x: np.ndarray) -> np.ndarray:
         """(E, 3, 3) small-strain Cauchy-like stress [Pa] in world axes, R σ_local Rᵀ.
 
         σ_local = λ tr(ε) I + 2με of the co-rotated strain ε = sym(RᵀF) − I, constant per tet.
         """
-        sig, Rm = self._local_stresses(x)
-        return np.ascontiguousarray(_mul(_mul(Rm, sig), Rm.transpose(1, 0, 2)).transpose(2, 0, 1))
+        s, _, R, _ = self._stresses(x, rotations=True)
+        S = s[:, [0, 3, 5, 3, 1, 4, 5, 4, 2]].reshape(-1, 3, 3)
+        return np.einsum("eij,ejk,elk->eil", R, S, R)
 
     def von_mises(self, x: np.ndarray, R: np.ndarray | None = None) -> np.ndarray:
         """(E,) von Mises stress [Pa] of the co-rotated small-strain stress (constant per tet; R ignored)."""
@@ -843,8 +354,7 @@ class CorotationalTets:
     def stress_measures(self, x: np.ndarray, R: np.ndarray | None = None) -> np.ndarray:
         """(E, 6) co-rotated (element-frame) stress [σ_xx, σ_yy, σ_zz, σ_xy, σ_yz, σ_xz] [Pa]: linear in the
         co-rotated strain and invariant under rigid motion (R ignored)."""
-        s, _ = self._local_stresses(x)
-        return np.stack([s[0, 0], s[1, 1], s[2, 2], s[0, 1], s[1, 2], s[0, 2]], axis=-1)
+        return self._stresses(x)[0]
 
     def von_mises_of(self, measures: np.ndarray) -> np.ndarray:
         """(…,) von Mises stress [Pa] from stress measures (…, 6) (see stress_measures;
@@ -861,12 +371,4 @@ class CorotationalTets:
 
     def inverted(self, x: np.ndarray) -> np.ndarray:
         """(E,) bool: elements with det F <= 0 at positions x (handled, but worth reporting)."""
-        out = np.empty(self.n_elements, dtype=bool)
-        F_all = self._B @ self._check_positions(x)
-        for sl in self._chunks():
-            D = self._view(F_all, sl)
-            det = (D[0, 0] * (D[1, 1] * D[2, 2] - D[1, 2] * D[2, 1])
-                   - D[0, 1] * (D[1, 0] * D[2, 2] - D[1, 2] * D[2, 0])
-                   + D[0, 2] * (D[1, 0] * D[2, 1] - D[1, 1] * D[2, 0]))
-            out[sl] = det <= 0.0
-        return out
+        return self._stresses(x)[1] <= 0.0
