@@ -39,7 +39,7 @@ its free and grasp blocks are gathers with index maps computed once.
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field, replace
+from dataclasses import dataclass, field
 from typing import Callable
 
 import numpy as np
@@ -48,8 +48,8 @@ import scipy.sparse.linalg as spla
 
 from .grasp import grasp_dofs, grasp_transform
 from .kernels import (apply_grasps_kernel, frames_constant_acceleration_kernel, ga_residual_kernel,
-                      grasp_wrench_kernel, inertia_kernel, newmark_update_kernel, newton_update_kernel,
-                      so3_exp_kernel)
+                      grasp_resync_kernel, grasp_wrench_kernel, inertia_kernel, newmark_update_kernel,
+                      newton_update_kernel, so3_exp_kernel)
 from .model import GRAVITY, FEObject
 
 _NO_R = np.zeros((0, 3, 3))
@@ -65,11 +65,6 @@ def rotation_exp(theta: np.ndarray) -> np.ndarray:
     out = np.empty((flat.shape[0], 3, 3))
     so3_exp_kernel(flat, out)
     return out.reshape(theta.shape[:-1] + (3, 3))
-
-
-def _rotvec(R: np.ndarray) -> np.ndarray:
-    """Small-angle rotation vectors (N,3) of rotations R (N,3,3): vee of the skew part (exact to O(θ³))."""
-    return 0.5 * np.stack([R[:, 2, 1] - R[:, 1, 2], R[:, 0, 2] - R[:, 2, 0], R[:, 1, 0] - R[:, 0, 1]], axis=1)
 
 
 @dataclass
@@ -180,6 +175,7 @@ class GeneralizedAlpha:
         self.fixed = np.sort(fixed).astype(np.int64)
         self.free = np.setdiff1d(np.arange(nd), self.fixed).astype(np.int64)
         self._fixed_order = np.argsort(fixed, kind="stable")       # grasp-order DOFs → sorted ``fixed``
+        self._fixed_slot = np.argsort(self._fixed_order).astype(np.int32)  # grasp-order DOF → its column in ``fixed``
         # grasped nodes, concatenated in grasp order: node, grasp index, reference offset from the grasp point
         nodes = [obj.grasp_nodes[g] for g in self.grasped]
         self._gnodes = np.concatenate(nodes).astype(np.int64) if nodes else np.zeros(0, np.int64)
@@ -297,6 +293,8 @@ class GeneralizedAlpha:
         self._A, self._A_att = A, A_att
         # tangents restricted to the grasped columns, for the linear update of a resynchronized state
         self._KC_fixed = (self._block("aG", K), self._block("aG", C))
+        for B in self._KC_fixed:
+            B.indptr, B.indices = B.indptr.astype(np.int32), B.indices.astype(np.int32)
         self._schur = None  # grasp Schur complement, rebuilt on demand for the new factorization
         self.factorizations += 1
 
@@ -461,9 +459,9 @@ class GeneralizedAlpha:
         """State ``s`` with the grasp frames (and their nodes) moved to ``frames`` (pose and twist; the
         accelerations are kept): the co-simulation's object side re-aligns with the reported end-effector
         motion each macro step.  The residual forces of the new state are re-evaluated."""
-        new = replace(s, x=s.x.copy(), v=s.v.copy(), a=s.a.copy(),
-                      R=None if s.R is None else s.R.copy(), w=None if s.w is None else s.w.copy(),
-                      al=None if s.al is None else s.al.copy())
+        six = self.d == 6
+        new = ObjectState(s.t, s.x.copy(), s.v.copy(), s.a.copy(), s.R.copy() if six else None,
+                          s.w.copy() if six else None, s.al.copy() if six else None, a_prev=s.a_prev)
         new.frames = {n: GraspMotion(frames[n].p, frames[n].Rg, frames[n].v, frames[n].w,
                                      s.frames[n].a, s.frames[n].al) for n in self.grasped}
         a_vec = self._pack(new.a, new.al)
@@ -473,14 +471,12 @@ class GeneralizedAlpha:
         else:
             # the grasped nodes moved by δ (≈ the co-simulation's prediction error, far below the
             # deformation scale): first-order update g + K δu + C δv with the last tangents, exact to O(δ²)
-            gn = self._gnodes
-            du = new.x[gn] - s.x[gn]
-            dv = new.v[gn] - s.v[gn]
-            if self.d == 6:
-                du = np.concatenate([du, _rotvec(np.einsum("nij,nkj->nik", new.R[gn], s.R[gn]))], axis=1)
-                dv = np.concatenate([dv, new.w[gn] - s.w[gn]], axis=1)
             K, C = self._KC_fixed
-            new.g = s.g + K @ du.ravel()[self._fixed_order] + C @ dv.ravel()[self._fixed_order]
+            R0, w0, _ = self._rot(s)
+            R1, w1, _ = self._rot(new)
+            new.g = np.empty(self.obj.ndof)
+            grasp_resync_kernel(s.x, R0, s.v, w0, new.x, R1, new.v, w1, self._gnodes, self._fixed_slot,
+                                K.indptr, K.indices, K.data, C.indptr, C.indices, C.data, s.g, new.g)
         new.inertia = self._inertia(new, a_vec)
         return new
 

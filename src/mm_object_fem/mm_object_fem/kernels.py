@@ -153,14 +153,19 @@ def _jl_inv(V, row, c, J, slot):
 
 
 _f8_3 = numba.float64[:, :, ::1]
-_f8_4 = numba.float64[:, :, :, ::1]
 
 
 @numba.njit(inline="always", **_OPTS)
 def _beam_element_kinematics(e, x, R, seg, y0, frames0, lengths0, Ma, Mb, V, M3, SC, p, Om, B, Bl):
     """Co-rotational kinematics of beam element e into V (10, 3), M3 (5, 3, 3), SC (7,), p (7,), Om (3, 12),
-    B, Bl (7, 12) (the per-element rows of :func:`beam_kinematics_kernel`); False for a zero or non-finite current
-    length."""
+    B, Bl (7, 12); False for a zero or non-finite current length.
+
+    Chord d = x_b − x_a, l = ‖d‖, r₁ = d/l; q = ½(R_a + R_b) y₀ (reference local y carried by the nodes),
+    r₃ = r₁ × q/‖·‖, r₂ = r₃ × r₁, R_r = [r₁ r₂ r₃]; nodal section triads T_i = R_i F₀ and local rotations
+    θ̄_i = log(R_rᵀ T_i); the frame spin's local rows Ω (3 × 12), B (7 × 12) mapping world DOF increments to
+    [δl, δθ̄_a (spins), δθ̄_b], and B_l with the inverse left Jacobians applied; p = [l − l₀, θ̄_a, θ̄_b].
+    V = [x_a, x_b, r₁, r₂, r₃, q_a, q_b, q, θ̄_a, θ̄_b]; M3 = [R_r, T_a, T_b, T_s⁻¹(θ̄_a), T_s⁻¹(θ̄_b)];
+    SC = [l, q₁, q₂, c_a, c_b, c'_a/t, c'_b/t]."""
     ia, ib = seg[e, 0], seg[e, 1]
     for i in range(3):
         V[0, i], V[1, i] = x[ia, i], x[ib, i]
@@ -253,25 +258,18 @@ def _beam_element_kinematics(e, x, R, seg, y0, frames0, lengths0, Ma, Mb, V, M3,
     return True
 
 
-@numba.njit(numba.int64(_f8_2, _f8_3, numba.int64[:, ::1], _f8_2, _f8_3, _f8_1,
-                        _f8_3, _f8_4, _f8_2, _f8_2, _f8_3, _f8_3, _f8_3), **_OPTS)
-def beam_kinematics_kernel(x, R, seg, y0, frames0, lengths0, V, M3, SC, p, Om, B, Bl):
-    """Co-rotational kinematics of every beam element at nodal positions x (N, 3) [m] and orientations R
-    (N, 3, 3) (``elements.beam.CorotationalBeams._kinematics`` documents the quantities; Battini & Pacoste 2002).
-
-    Per element (a, b): chord d = x_b − x_a, l = ‖d‖, r₁ = d/l; q = ½(R_a + R_b) y₀ (reference local y carried
-    by the nodes), r₃ = r₁ × q/‖·‖, r₂ = r₃ × r₁, R_r = [r₁ r₂ r₃]; nodal section triads T_i = R_i F₀ and local
-    rotations θ̄_i = log(R_rᵀ T_i); the frame spin's local rows Ω (3 × 12), B (7 × 12) mapping world DOF
-    increments to [δl, δθ̄_a (spins), δθ̄_b], and B_l with the inverse left Jacobians applied; p = [l − l₀, θ̄_a,
-    θ̄_b].  Outputs: V (E, 10, 3) = [x_a, x_b, r₁, r₂, r₃, q_a, q_b, q, θ̄_a, θ̄_b]; M3 (E, 5, 3, 3) = [R_r, T_a,
-    T_b, T_s⁻¹(θ̄_a), T_s⁻¹(θ̄_b)]; SC (E, 7) = [l, q₁, q₂, c_a, c_b, c'_a/t, c'_b/t]; p (E, 7); Om (E, 3, 12);
-    B, Bl (E, 7, 12).  Returns 0, or e + 1 for the first element of zero or non-finite current length."""
-    E = seg.shape[0]
-    Ma = np.empty((3, 3))
-    Mb = np.empty((3, 3))
-    for e in range(E):
-        if not _beam_element_kinematics(e, x, R, seg, y0, frames0, lengths0, Ma, Mb, V[e], M3[e], SC[e], p[e],
-                                        Om[e], B[e], Bl[e]):
+@numba.njit(numba.int64(_f8_2, _f8_3, numba.int64[:, ::1], _f8_2, _f8_3, _f8_1, _f8_2), **_OPTS)
+def beam_deformations_kernel(x, R, seg, y0, frames0, lengths0, p):
+    """Local deformational displacements p (E, 7) = [l − l₀ [m], θ̄_a, θ̄_b [rad]] of every beam element at nodal
+    positions x (N, 3) [m] and orientations R (N, 3, 3), world axes (Battini & Pacoste 2002; the co-rotational
+    kinematics of :func:`_beam_element_kinematics`: chord frame R_r = [r₁ r₂ r₃] with r₁ along the chord and r₃ ⟂
+    the mean of the nodes' reference-y directions, θ̄_i = log(R_rᵀ R_i E₀)).  Returns 0, or e + 1 for the first
+    element of zero or non-finite current length."""
+    Ma, Mb = np.empty((3, 3)), np.empty((3, 3))
+    V, M3, SC = np.empty((10, 3)), np.empty((5, 3, 3)), np.empty(7)
+    Om, B, Bl = np.empty((3, 12)), np.empty((7, 12)), np.empty((7, 12))
+    for e in range(seg.shape[0]):
+        if not _beam_element_kinematics(e, x, R, seg, y0, frames0, lengths0, Ma, Mb, V, M3, SC, p[e], Om, B, Bl):
             return e + 1
     return 0
 
@@ -1175,9 +1173,46 @@ def newton_update_kernel(r, free, Lp, Li, Lx, Up, Ui, Ux, Ud, perm_r, perm_c, wo
         a_g[i // 6, i % 6] -= dg[i]
 
 
-KERNELS = (beam_von_mises_kernel, tet_von_mises_kernel, tet_forces_kernel, tet_stress_kernel, beam_kinematics_kernel, beam_forces_kernel, so3_exp_kernel,
+@numba.njit(numba.void(_f8_2, _f8_3, _f8_2, _f8_2, _f8_2, _f8_3, _f8_2, _f8_2, _i8_1, numba.int32[::1],
+                       numba.int32[::1], numba.int32[::1], _f8_1, numba.int32[::1], numba.int32[::1], _f8_1, _f8_1,
+                       _f8_1), **_OPTS)
+def grasp_resync_kernel(x0, R0, v0, w0, x1, R1, v1, w1, nodes, slot, Kp, Ki, Kx, Cp, Ci, Cx, g0, g1):
+    """First-order update of the residual forces after the grasped nodes moved: g₁ = g₀ + K δu + C δv with
+    δu = [x₁ − x₀; vee(skew(R₁ R₀ᵀ))] (small-angle rotation vector, exact to O(θ³)) and δv = [v₁ − v₀; ω₁ − ω₀]
+    of the grasped nodes (6-DOF nodes: rotation parts too); K, C (ndof × n_fixed CSR: Kp, Ki, Kx / Cp, Ci, Cx) the
+    last tangents' grasped columns, slot[d j + c] the column of node nodes[j]'s DOF c."""
+    N = x0.shape[0]
+    d = g0.size // N
+    nf = slot.size
+    du, dv = np.empty(nf), np.empty(nf)
+    for j in range(nodes.size):
+        n = nodes[j]
+        for c in range(3):
+            du[slot[d * j + c]] = x1[n, c] - x0[n, c]
+            dv[slot[d * j + c]] = v1[n, c] - v0[n, c]
+        if d == 6:
+            Q = np.empty((3, 3))
+            for a in range(3):
+                for b in range(3):
+                    Q[a, b] = R1[n, a, 0] * R0[n, b, 0] + R1[n, a, 1] * R0[n, b, 1] + R1[n, a, 2] * R0[n, b, 2]
+            du[slot[d * j + 3]] = 0.5 * (Q[2, 1] - Q[1, 2])
+            du[slot[d * j + 4]] = 0.5 * (Q[0, 2] - Q[2, 0])
+            du[slot[d * j + 5]] = 0.5 * (Q[1, 0] - Q[0, 1])
+            for c in range(3):
+                dv[slot[d * j + 3 + c]] = w1[n, c] - w0[n, c]
+    for i in range(g0.size):
+        acc = 0.0
+        for p in range(Kp[i], Kp[i + 1]):
+            acc += Kx[p] * du[Ki[p]]
+        acc2 = 0.0
+        for p in range(Cp[i], Cp[i + 1]):
+            acc2 += Cx[p] * dv[Ci[p]]
+        g1[i] = g0[i] + acc + acc2
+
+
+KERNELS = (beam_von_mises_kernel, tet_von_mises_kernel, tet_forces_kernel, tet_stress_kernel, beam_deformations_kernel, beam_forces_kernel, so3_exp_kernel,
            newmark_update_kernel, apply_grasps_kernel, inertia_kernel, ga_residual_kernel, grasp_wrench_kernel,
-           frames_constant_acceleration_kernel, newton_update_kernel)
+           frames_constant_acceleration_kernel, newton_update_kernel, grasp_resync_kernel)
 
 if __name__ == "__main__":   # make venv: compile (or load) every kernel into the cache
     from mm_dynamics.kernels import print_cache_report

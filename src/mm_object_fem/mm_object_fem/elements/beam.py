@@ -56,13 +56,12 @@ References
 
 from __future__ import annotations
 
-from dataclasses import dataclass
 
 import numpy as np
 import scipy.sparse as sp
 
 from ..assembly import Pattern
-from ..kernels import beam_forces_kernel, beam_kinematics_kernel, beam_von_mises_kernel
+from ..kernels import beam_deformations_kernel, beam_forces_kernel, beam_von_mises_kernel
 from .base import InternalForces
 
 _NO_GRADIENT = np.zeros((0, 8))
@@ -73,44 +72,6 @@ __all__ = ["CorotationalBeams"]
 # ----------------------------------------------------------------------------------------------
 # Element group
 # ----------------------------------------------------------------------------------------------
-
-@dataclass(frozen=True)
-class BeamKinematics:
-    """The co-rotational kinematics of every element at one state (``CorotationalBeams._kinematics``): (E, …)
-    arrays, world axes unless local.  xa, xb node positions; r1, r2, r3 the co-rotated frame's axes (R_r's
-    columns); qa, qb, q the nodes' reference-y directions and their mean; tha, thb the local end rotations θ̄;
-    Rr; Ta, Tb the nodal section triads; Jia, Jib the inverse left Jacobians T_s⁻¹(θ̄); l the current length;
-    q1 = r1·q, q2 = r2·q; ca, cb, dca, dcb the Jacobian coefficients c and c'/t; p = [l − l₀, θ̄_a, θ̄_b];
-    Om the frame spin's local rows (E, 3, 12); B, Bl (E, 7, 12) world DOF increments → [δl, δθ̄_a, δθ̄_b]
-    without / with T_s⁻¹."""
-
-    xa: np.ndarray
-    xb: np.ndarray
-    r1: np.ndarray
-    r2: np.ndarray
-    r3: np.ndarray
-    qa: np.ndarray
-    qb: np.ndarray
-    q: np.ndarray
-    tha: np.ndarray
-    thb: np.ndarray
-    Rr: np.ndarray
-    Ta: np.ndarray
-    Tb: np.ndarray
-    Jia: np.ndarray
-    Jib: np.ndarray
-    l: np.ndarray
-    q1: np.ndarray
-    q2: np.ndarray
-    ca: np.ndarray
-    cb: np.ndarray
-    dca: np.ndarray
-    dcb: np.ndarray
-    p: np.ndarray
-    Om: np.ndarray
-    B: np.ndarray
-    Bl: np.ndarray
-
 
 class CorotationalBeams:
     """Co-rotational two-node 3D frame elements (6 DOF per node), small strain, any rigid motion.
@@ -363,29 +324,27 @@ class CorotationalBeams:
             out += [v, omega]
         return out
 
-    def _kinematics(self, x, R) -> BeamKinematics:
-        """Element frames, local deformations and the B matrices at state (x, R) (``kernels.beam_kinematics_kernel``)."""
-        E = self.n_elements
-        V, M3, SC = np.empty((E, 10, 3)), np.empty((E, 5, 3, 3)), np.empty((E, 7))
-        p, Om, B, Bl = np.empty((E, 7)), np.empty((E, 3, 12)), np.empty((E, 7, 12)), np.empty((E, 7, 12))
-        bad = beam_kinematics_kernel(np.ascontiguousarray(x, dtype=float), np.ascontiguousarray(R, dtype=float),
-                                     self.segments, self._y0, self._frames0_c, self.lengths0, V, M3, SC, p, Om, B, Bl)
+    def _deformations(self, x, R) -> np.ndarray:
+        """(E, 7) local deformations at state (x, R) (``kernels.beam_deformations_kernel``)."""
+        x = np.ascontiguousarray(x, dtype=float)
+        p = np.empty((self.n_elements, 7))
+        bad = beam_deformations_kernel(x, np.ascontiguousarray(R, dtype=float), self.segments, self._y0,
+                                       self._frames0_c, self.lengths0, p)
         if bad:
             self._raise_bad_segment(x, bad - 1)
-        return BeamKinematics(*(V[:, i] for i in range(10)), *(M3[:, i] for i in range(5)),
-                              *(SC[:, i] for i in range(7)), p, Om, B, Bl)
+        return p
 
     def local_deformations(self, x, R=None) -> np.ndarray:
         """(E, 7) local deformational displacements [ū [m], θ̄_a (3) [rad], θ̄_b (3) [rad]] in each
         element's co-rotated frame (x along the chord)."""
         x, R = self._check_state(x, R)
-        return self._kinematics(x, R).p
+        return self._deformations(x, R)
 
     def section_forces(self, x, R=None) -> np.ndarray:
         """(E, 2, 4) section resultants at the two element ends, co-rotated local axes:
         [N (tension > 0) [N], T (torsion) [N m], M_y [N m], M_z [N m]] (small-strain, K_l p_l)."""
         x, R = self._check_state(x, R)
-        f = np.einsum("eij,ej->ei", self._K7, self._kinematics(x, R).p)
+        f = np.einsum("eij,ej->ei", self._K7, self._deformations(x, R))
         out = np.empty((self.n_elements, 2, 4))
         out[:, 0, 0] = out[:, 1, 0] = f[:, 0]
         out[:, 0, 1:] = -f[:, 1:4]   # the section at end a carries minus the moment applied to node a
@@ -438,15 +397,19 @@ class CorotationalBeams:
             self._raise_bad_segment(x, bad - 1)
 
     def _raise_bad_segment(self, x: np.ndarray, e: int) -> None:
+        """The error of a segment the kernels rejected: a diverged state (non-finite or overflowing positions) or a
+        segment collapsed to zero length."""
         a, b = self.segments[e]
-        if not np.all(np.isfinite(x[[a, b]])):
-            raise FloatingPointError(f"segment {e}: non-finite node position (nodes {a}, {b})")
+        d = x[b] - x[a]
+        with np.errstate(over="ignore", invalid="ignore"):
+            if not (np.all(np.isfinite(x[[a, b]])) and np.isfinite(d @ d)):
+                raise FloatingPointError(f"segment {e}: non-finite current length (nodes {a}, {b}): diverged state")
         raise ValueError(f"segment {e}: zero current length")
 
     def strain_energy(self, x: np.ndarray, R: np.ndarray | None = None) -> float:
         """Elastic strain energy ½ Σ p_eᵀ K_e p_e of the co-rotated local deformations [J]."""
         x, R = self._check_state(x, R)
-        p = self._kinematics(x, R).p
+        p = self._deformations(x, R)
         return float(0.5 * np.einsum("ei,eij,ej->", p, self._K7, p))
 
     # ------------------------------------------------------------------------------------------
