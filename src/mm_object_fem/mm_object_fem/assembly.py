@@ -52,14 +52,10 @@ class Pattern:
 
     def positions(self, rows: np.ndarray, cols: np.ndarray) -> np.ndarray:
         """Data positions (n,) of entries (rows[i], cols[i]), −1 where the pattern has no such entry."""
-        rows, cols = np.asarray(rows, np.int64), np.asarray(cols, np.int64)
-        out = np.full(rows.shape, -1, np.int64)
-        for i, (r, c) in enumerate(zip(rows, cols)):
-            lo, hi = self.indptr[r], self.indptr[r + 1]
-            j = lo + np.searchsorted(self.indices[lo:hi], c)
-            if j < hi and self.indices[j] == c:
-                out[i] = j
-        return out
+        key = np.asarray(rows, np.int64) * self.ndof + np.asarray(cols, np.int64)
+        keys = np.repeat(np.arange(self.ndof, dtype=np.int64), np.diff(self.indptr)) * self.ndof + self.indices
+        j = np.minimum(np.searchsorted(keys, key), keys.size - 1)     # keys ascend: rows, then sorted columns
+        return np.where(keys[j] == key, j, -1)
 
     def data_of(self, A: sp.spmatrix, name: str = "matrix") -> np.ndarray:
         """Pattern data (nnz,) of the sparse matrix A, whose non-zeros must lie in the pattern."""
