@@ -46,6 +46,8 @@ import numpy as np
 import scipy.sparse as sp
 import scipy.sparse.linalg as spla
 
+from mm_dynamics.kernels import chordal_mean_rotation_kernel
+
 from .grasp import grasp_dofs, grasp_transform
 from .kernels import (apply_grasps_kernel, frames_constant_acceleration_kernel, ga_residual_kernel,
                       grasp_resync_kernel, grasp_wrench_kernel, inertia_kernel, newmark_update_kernel,
@@ -56,6 +58,7 @@ _NO_R = np.zeros((0, 3, 3))
 _NO_V = np.zeros((0, 3))
 _NO_LAMBDA = np.zeros((0, 6, 6))
 _NO_S = np.zeros((0, 0))
+_EYE3 = np.eye(3)
 
 
 def rotation_exp(theta: np.ndarray) -> np.ndarray:
@@ -273,8 +276,11 @@ class GeneralizedAlpha:
         grasp_wrench_kernel(r, s.x, self._gnodes, self._goffsets, f.P, _NO_LAMBDA, out, out, out, rg)
         return out
 
-    def _factorize(self, s: ObjectState, K: np.ndarray, C: np.ndarray) -> None:
-        """LU of the Newton matrix (1−α_m)M(+J_w) + (1−α_f)(γhC + βh²K) on the free DOFs (pattern data K, C)."""
+    def _factorize(self, s: ObjectState, K: np.ndarray, C: np.ndarray, f: _Frames) -> None:
+        """LU of the Newton matrix (1−α_m)M(+J_w) + (1−α_f)(γhC + βh²K) on the free DOFs (pattern data K, C) at
+        state s with grasp frames f, and with grasps the Schur complement of :meth:`grasp_schur` there.  The grasp
+        frames' orientations are kept: later solves use the factorization co-rotated with the object
+        (:meth:`_co_rotation`)."""
         h = self.dt
         A = (1 - self.am) * self._M_lin + (1 - self.af) * (self.gamma * h * C + self.beta * h * h * K)
         # columns of the grasped DOFs for attached grasps, which move with constant acceleration over the
@@ -295,7 +301,8 @@ class GeneralizedAlpha:
         self._KC_fixed = (self._block("aG", K), self._block("aG", C))
         for B in self._KC_fixed:
             B.indptr, B.indices = B.indptr.astype(np.int32), B.indices.astype(np.int32)
-        self._schur = None  # grasp Schur complement, rebuilt on demand for the new factorization
+        self._Rg_fact = f.Rg.copy()
+        self._schur = self._build_schur(s.x, f.P) if self.grasped else None
         self.factorizations += 1
 
     def _grasp_map(self, x: np.ndarray, P: np.ndarray) -> np.ndarray:
@@ -313,21 +320,34 @@ class GeneralizedAlpha:
     def grasp_schur(self, s: ObjectState) -> tuple[np.ndarray, np.ndarray]:
         """(S_obj (6m,6m), X (n_free,6m)): the object's dynamic stiffness at the grasp coordinates for grasp
         frames moving with constant acceleration over the step, S_obj = Tᵀ(A'_GG − A_Gf A_ff⁻¹ A'_fG)T
-        (A' = the grasp columns of the Newton matrix for that motion), and X = A_ff⁻¹ A'_fG T."""
+        (A' = the grasp columns of the Newton matrix for that motion), and X = A_ff⁻¹ A'_fG T — of the current
+        factorization, co-rotated to the orientation of the grasp frames of s (world axes)."""
+        f = _Frames.of(s.frames, self.grasped)
         if self._A is None:
             _, fi = self._forces(s, self.f_gravity, tangent=True)
-            self._factorize(s, fi.K.data, fi.C.data)
-        return self._grasp_schur(s.x, _Frames.of(s.frames, self.grasped).P)
+            self._factorize(s, fi.K.data, fi.C.data, f)
+        Q = self._co_rotation(f.Rg)
+        m = len(self.grasped)
+        Q6, Qn = np.kron(np.eye(2 * m), Q), np.kron(np.eye(self.free.size // 3), Q)
+        S, X = self._schur[0], self._schur[1]
+        return Q6 @ S @ Q6.T, Qn @ X @ Q6.T
 
-    def _grasp_schur(self, x: np.ndarray, P: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """:meth:`grasp_schur` of the current factorization at node positions x and grasp points P (m, 3)."""
-        if self._schur is None:
-            T = self._grasp_map(x, P)
-            X = np.ascontiguousarray(self._lu.solve(np.asarray(self._block("fG", self._A_att) @ T)))
-            AGf = self._block("Gf", self._A)
-            S = np.ascontiguousarray(T.T @ (self._block("GG", self._A_att) @ T) - T.T @ np.asarray(AGf @ X))
-            self._schur = (S, X, T, np.ascontiguousarray((AGf.T @ T).T))
-        return self._schur[0], self._schur[1]
+    def _co_rotation(self, Rg: np.ndarray) -> np.ndarray:
+        """Q (3, 3): the object's rotation since the factorization, the chordal mean of the grasp frames' rotations
+        R_g R_g,factᵀ (identity without grasps).  A rigid rotation Q turns the Newton matrix into Q̃ A_f Q̃ᵀ
+        (M ⊗ I₃ and co-rotational K, C, J_w are covariant), so solving with the rotated factorization keeps
+        Newton's convergence through large turns without refactorizing."""
+        if not self.grasped:
+            return _EYE3
+        return chordal_mean_rotation_kernel(Rg, self._Rg_fact)
+
+    def _build_schur(self, x: np.ndarray, P: np.ndarray) -> tuple[np.ndarray, ...]:
+        """(S_obj, X, T, T3 = (A_Gf T)ᵀ… ) of the current factorization at node positions x, grasp points P."""
+        T = self._grasp_map(x, P)
+        X = np.ascontiguousarray(self._lu.solve(np.asarray(self._block("fG", self._A_att) @ T)))
+        AGf = self._block("Gf", self._A)
+        S = np.ascontiguousarray(T.T @ (self._block("GG", self._A_att) @ T) - T.T @ np.asarray(AGf @ X))
+        return S, X, T, np.ascontiguousarray((AGf.T @ T).T)
 
     # ---------------------------------------------------------------- public API
     def initial_state(self, x: np.ndarray | None = None, v: np.ndarray | None = None,
@@ -431,14 +451,15 @@ class GeneralizedAlpha:
             if not np.isfinite(res):
                 raise FloatingPointError(f"generalized-α diverged at t={t1:.4f} s (non-finite residual)")
             if refresh:
-                self._factorize(new, self._K, self._C)
+                self._factorize(new, self._K, self._C, f)
                 refact = True
+            Q = self._co_rotation(f.Rg)
             if attached is None:
-                newton_update_kernel(r, free, *self._factors, work, y, _NO_S, _NO_LAMBDA, _NO_S, _NO_S, rg, a_vec,
+                newton_update_kernel(r, free, *self._factors, Q, work, y, _NO_S, _NO_LAMBDA, _NO_S, _NO_S, rg, a_vec,
                                      a_g)
             else:
-                S_obj, X = self._grasp_schur(new.x, f.P)
-                newton_update_kernel(r, free, *self._factors, work, y, S_obj, Lam, self._schur[3], X, rg, a_vec, a_g)
+                S_obj, X, _, T3 = self._schur
+                newton_update_kernel(r, free, *self._factors, Q, work, y, S_obj, Lam, T3, X, rg, a_vec, a_g)
                 frames_constant_acceleration_kernel(f0.P, f0.Rg, f0.V, f0.W, a_g, h, f.P, f.Rg, f.V, f.W, f.A,
                                                     f.AL)
         else:
@@ -465,7 +486,8 @@ class GeneralizedAlpha:
         new.frames = {n: GraspMotion(frames[n].p, frames[n].Rg, frames[n].v, frames[n].w,
                                      s.frames[n].a, s.frames[n].al) for n in self.grasped}
         a_vec = self._pack(new.a, new.al)
-        self._apply_grasps(new, _Frames.of(new.frames, self.grasped), a_vec)
+        fr = _Frames.of(new.frames, self.grasped)
+        self._apply_grasps(new, fr, a_vec)
         if self._KC_fixed is None or s.g is None:
             new.g, _ = self._forces(new, self.f_gravity)
         else:
@@ -476,7 +498,8 @@ class GeneralizedAlpha:
             R1, w1, _ = self._rot(new)
             new.g = np.empty(self.obj.ndof)
             grasp_resync_kernel(s.x, R0, s.v, w0, new.x, R1, new.v, w1, self._gnodes, self._fixed_slot,
-                                K.indptr, K.indices, K.data, C.indptr, C.indices, C.data, s.g, new.g)
+                                K.indptr, K.indices, K.data, C.indptr, C.indices, C.data, self._co_rotation(fr.Rg),
+                                s.g, new.g)
         new.inertia = self._inertia(new, a_vec)
         return new
 

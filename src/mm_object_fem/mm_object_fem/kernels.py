@@ -1098,23 +1098,42 @@ def frames_constant_acceleration_kernel(P0, Rg0, V0, W0, a_g, h, P, Rg, V, W, A,
         _rotate_left(E, Rg0[k], Rg[k])
 
 
-@numba.njit(numba.void(_f8_1, _i8_1, numba.int32[::1], numba.int32[::1], _f8_1, numba.int32[::1], numba.int32[::1],
-                       _f8_1, _f8_1, numba.int32[::1], numba.int32[::1], _f8_1, _f8_1, _f8_2, _f8_3, _f8_2, _f8_2,
-                       _f8_2, _f8_1, _f8_2), **_OPTS)
-def newton_update_kernel(r, free, Lp, Li, Lx, Up, Ui, Ux, Ud, perm_r, perm_c, work, y, S_obj, Lam, T3, X, rg,
-                         a_vec, a_g):
-    """One Newton update of the generalized-α accelerations from the residual r (ndof,).
+@numba.njit(inline="always", **_OPTS)
+def _rotate_blocks(Q, src, dst, transpose):
+    """dst = Q̃ src (or Q̃ᵀ src with ``transpose``) for Q̃ = diag(Q, Q, …) acting on consecutive 3-blocks."""
+    for b in range(src.size // 3):
+        o = 3 * b
+        s0, s1, s2 = src[o], src[o + 1], src[o + 2]
+        for i in range(3):
+            if transpose:
+                dst[o + i] = Q[0, i] * s0 + Q[1, i] * s1 + Q[2, i] * s2
+            else:
+                dst[o + i] = Q[i, 0] * s0 + Q[i, 1] * s1 + Q[i, 2] * s2
 
-    y = A_ff⁻¹ r_f with the sparse LU Pr A_ff Pc = L U of the Newton matrix (CSR factors, row-oriented
-    substitution: the strictly lower part of the unit lower L (Lp, Li, Lx), the strictly upper part of U (Up, Ui,
-    Ux) and U's diagonal Ud;
-    A_ff x = b ⇔ L U z = Pr b, x = Pc z, i.e. (Pr b)[perm_r[i]] = b[i], x[i] = z[perm_c[i]]).  Prescribed grasps
-    (Lam empty): a_f −= y.  Attached grasps: the Schur complement on the grasp coordinates,
-    (S_obj + diag(Λ_k)) δā = r_g − T3 y (Gaussian elimination with partial pivoting, 6m unknowns),
-    a_f −= y − X δā, ā −= δā (``dynamics`` docstring)."""
+
+@numba.njit(numba.void(_f8_1, _i8_1, numba.int32[::1], numba.int32[::1], _f8_1, numba.int32[::1], numba.int32[::1],
+                       _f8_1, _f8_1, numba.int32[::1], numba.int32[::1], _f8_2, _f8_1, _f8_1, _f8_2, _f8_3, _f8_2,
+                       _f8_2, _f8_2, _f8_1, _f8_2), **_OPTS)
+def newton_update_kernel(r, free, Lp, Li, Lx, Up, Ui, Ux, Ud, perm_r, perm_c, Q, work, y, S_obj, Lam, T3, X, rg,
+                         a_vec, a_g):
+    """One Newton update of the generalized-α accelerations from the residual r (ndof,), with the Newton matrix
+    factorized in a configuration rotated by Qᵀ from the current one (co-rotated reuse: for a rigid rotation Q of
+    the object since the factorization, A = Q̃ A_f Q̃ᵀ with Q̃ = diag(Q, …) on every 3-block of DOFs, and the
+    grasp quantities S_obj, X, T3 transform alike; Q = I solves with A_f itself).
+
+    y' = A_f⁻¹ Q̃ᵀ r_f with the sparse LU Pr A_f Pc = L U (CSR factors, row-oriented substitution: the strictly
+    lower part of the unit lower L (Lp, Li, Lx), the strictly upper part of U (Up, Ui, Ux) and U's diagonal Ud;
+    A x = b ⇔ L U z = Pr b, x = Pc z, i.e. (Pr b)[perm_r[i]] = b[i], x[i] = z[perm_c[i]]).  Prescribed grasps
+    (Lam empty): a_f −= Q̃ y'.  Attached grasps: the Schur complement on the grasp coordinates,
+    (S_obj + Q̃ᵀ diag(Λ_k) Q̃) δ' = Q̃ᵀ r_g − T3 y' (Gaussian elimination with partial pivoting, 6m unknowns),
+    a_f −= Q̃ (y' − X δ'), ā −= Q̃ δ' (``dynamics`` docstring).  y (n_free,) receives y'."""
     n = free.size
+    rf = np.empty(n)
     for i in range(n):
-        work[perm_r[i]] = r[free[i]]
+        rf[i] = r[free[i]]
+    _rotate_blocks(Q, rf, y, True)
+    for i in range(n):
+        work[perm_r[i]] = y[i]
     for i in range(n):                                  # L z = Pr b (unit diagonal)
         acc = work[i]
         for p in range(Lp[i], Lp[i + 1]):
@@ -1129,22 +1148,34 @@ def newton_update_kernel(r, free, Lp, Li, Lx, Up, Ui, Ux, Ud, perm_r, perm_c, wo
         y[i] = work[perm_c[i]]
     m = Lam.shape[0]
     if m == 0:
+        _rotate_blocks(Q, y, rf, False)
         for i in range(n):
-            a_vec[free[i]] -= y[i]
+            a_vec[free[i]] -= rf[i]
         return
     k6 = 6 * m
-    S = np.empty((k6, k6 + 1))                          # [S | rhs]
+    rgw = np.empty(k6)
+    rgr = np.empty(k6)
+    for i in range(k6):
+        rgw[i] = rg[i // 6, i % 6]
+    _rotate_blocks(Q, rgw, rgr, True)
+    S = np.empty((k6, k6 + 1))                          # [S | rhs] in the factorization frame
     for i in range(k6):
         for j in range(k6):
             S[i, j] = S_obj[i, j]
         acc = 0.0
         for c in range(n):
             acc += T3[i, c] * y[c]
-        S[i, k6] = rg[i // 6, i % 6] - acc
-    for k in range(m):
-        for i in range(6):
-            for j in range(6):
-                S[6 * k + i, 6 * k + j] += Lam[k, i, j]
+        S[i, k6] = rgr[i] - acc
+    for k in range(m):                                  # + Qᵀ Λ_k Q, 3 × 3 block by block
+        for bi in range(2):
+            for bj in range(2):
+                for i in range(3):
+                    for j in range(3):
+                        acc = 0.0
+                        for u in range(3):
+                            for w in range(3):
+                                acc += Q[u, i] * Lam[k, 3 * bi + u, 3 * bj + w] * Q[w, j]
+                        S[6 * k + 3 * bi + i, 6 * k + 3 * bj + j] += acc
     for c in range(k6):                                 # elimination with partial pivoting
         piv, best = c, abs(S[c, c])
         for i in range(c + 1, k6):
@@ -1164,50 +1195,63 @@ def newton_update_kernel(r, free, Lp, Li, Lx, Up, Ui, Ux, Ud, perm_r, perm_c, wo
         for j in range(i + 1, k6):
             acc -= S[i, j] * dg[j]
         dg[i] = acc / S[i, i]
+    z = np.empty(n)
     for i in range(n):
         acc = y[i]
         for j in range(k6):
             acc -= X[i, j] * dg[j]
-        a_vec[free[i]] -= acc
+        z[i] = acc
+    _rotate_blocks(Q, z, rf, False)
+    for i in range(n):
+        a_vec[free[i]] -= rf[i]
+    _rotate_blocks(Q, dg, rgw, False)
     for i in range(k6):
-        a_g[i // 6, i % 6] -= dg[i]
+        a_g[i // 6, i % 6] -= rgw[i]
 
 
 @numba.njit(numba.void(_f8_2, _f8_3, _f8_2, _f8_2, _f8_2, _f8_3, _f8_2, _f8_2, _i8_1, numba.int32[::1],
-                       numba.int32[::1], numba.int32[::1], _f8_1, numba.int32[::1], numba.int32[::1], _f8_1, _f8_1,
-                       _f8_1), **_OPTS)
-def grasp_resync_kernel(x0, R0, v0, w0, x1, R1, v1, w1, nodes, slot, Kp, Ki, Kx, Cp, Ci, Cx, g0, g1):
+                       numba.int32[::1], numba.int32[::1], _f8_1, numba.int32[::1], numba.int32[::1], _f8_1, _f8_2,
+                       _f8_1, _f8_1), **_OPTS)
+def grasp_resync_kernel(x0, R0, v0, w0, x1, R1, v1, w1, nodes, slot, Kp, Ki, Kx, Cp, Ci, Cx, Q, g0, g1):
     """First-order update of the residual forces after the grasped nodes moved: g₁ = g₀ + K δu + C δv with
     δu = [x₁ − x₀; vee(skew(R₁ R₀ᵀ))] (small-angle rotation vector, exact to O(θ³)) and δv = [v₁ − v₀; ω₁ − ω₀]
     of the grasped nodes (6-DOF nodes: rotation parts too); K, C (ndof × n_fixed CSR: Kp, Ki, Kx / Cp, Ci, Cx) the
-    last tangents' grasped columns, slot[d j + c] the column of node nodes[j]'s DOF c."""
+    last tangents' grasped columns, slot[d j + c] the column of node nodes[j]'s DOF c, taken in a configuration
+    rotated by Qᵀ from the current one (co-rotated: K = Q̃ K_f Q̃ᵀ, see :func:`newton_update_kernel`)."""
     N = x0.shape[0]
     d = g0.size // N
     nf = slot.size
     du, dv = np.empty(nf), np.empty(nf)
+    Rd = np.empty((3, 3))
     for j in range(nodes.size):
         n = nodes[j]
         for c in range(3):
             du[slot[d * j + c]] = x1[n, c] - x0[n, c]
             dv[slot[d * j + c]] = v1[n, c] - v0[n, c]
         if d == 6:
-            Q = np.empty((3, 3))
             for a in range(3):
                 for b in range(3):
-                    Q[a, b] = R1[n, a, 0] * R0[n, b, 0] + R1[n, a, 1] * R0[n, b, 1] + R1[n, a, 2] * R0[n, b, 2]
-            du[slot[d * j + 3]] = 0.5 * (Q[2, 1] - Q[1, 2])
-            du[slot[d * j + 4]] = 0.5 * (Q[0, 2] - Q[2, 0])
-            du[slot[d * j + 5]] = 0.5 * (Q[1, 0] - Q[0, 1])
+                    Rd[a, b] = R1[n, a, 0] * R0[n, b, 0] + R1[n, a, 1] * R0[n, b, 1] + R1[n, a, 2] * R0[n, b, 2]
+            du[slot[d * j + 3]] = 0.5 * (Rd[2, 1] - Rd[1, 2])
+            du[slot[d * j + 4]] = 0.5 * (Rd[0, 2] - Rd[2, 0])
+            du[slot[d * j + 5]] = 0.5 * (Rd[1, 0] - Rd[0, 1])
             for c in range(3):
                 dv[slot[d * j + 3 + c]] = w1[n, c] - w0[n, c]
+    du_f, dv_f = np.empty(nf), np.empty(nf)
+    _rotate_blocks(Q, du, du_f, True)
+    _rotate_blocks(Q, dv, dv_f, True)
+    dg_f, dg = np.empty(g0.size), np.empty(g0.size)
     for i in range(g0.size):
         acc = 0.0
         for p in range(Kp[i], Kp[i + 1]):
-            acc += Kx[p] * du[Ki[p]]
+            acc += Kx[p] * du_f[Ki[p]]
         acc2 = 0.0
         for p in range(Cp[i], Cp[i + 1]):
-            acc2 += Cx[p] * dv[Ci[p]]
-        g1[i] = g0[i] + acc + acc2
+            acc2 += Cx[p] * dv_f[Ci[p]]
+        dg_f[i] = acc + acc2
+    _rotate_blocks(Q, dg_f, dg, False)
+    for i in range(g0.size):
+        g1[i] = g0[i] + dg[i]
 
 
 KERNELS = (beam_von_mises_kernel, tet_von_mises_kernel, tet_forces_kernel, tet_stress_kernel, beam_deformations_kernel, beam_forces_kernel, so3_exp_kernel,
