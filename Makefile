@@ -17,7 +17,7 @@ $(STAMP): requirements.txt $(foreach p,$(PKGS),$(p)/setup.py)
 
 # numba kernels compiled once into <venv>/var/numba-cache, before any run or test starts processes that load them
 $(KERNELS): $(STAMP) src/mm_dynamics/mm_dynamics/kernels.py src/mm_object_fem/mm_object_fem/kernels.py \
-             src/mm_controller/mm_controller/kernels.py
+             src/mm_object_fem/mm_object_fem/so3.py src/mm_controller/mm_controller/kernels.py
 	$(PY) -m mm_dynamics.kernels
 	$(PY) -m mm_object_fem.kernels
 	$(PY) -m mm_controller.kernels

@@ -77,3 +77,24 @@ def test_the_project_refers_to_nothing_outside_itself():
                 if bad.search(line) and name != "tests/test_packaging.py":
                     hits.append(f"{name}:{k}: {line.strip()[:80]}")
     assert not hits, "\n".join(hits)
+
+
+def test_mm_object_fem_uses_only_what_it_declares_from_mm_dynamics():
+    """mm_object_fem's package docstring lists what it takes from mm_dynamics; nothing else is imported."""
+    import mm_object_fem
+
+    used = set()
+    for path in (ROOT / "src" / "mm_object_fem" / "mm_object_fem").rglob("*.py"):
+        for node in ast.walk(ast.parse(path.read_text())):
+            if isinstance(node, ast.ImportFrom) and node.level == 0 and node.module.startswith("mm_dynamics"):
+                used |= {f"{node.module.removeprefix('mm_dynamics.')}.{a.name}" for a in node.names}
+            elif isinstance(node, ast.Import):
+                assert not any(a.name.startswith("mm_dynamics") for a in node.names), path
+    declared = {"errors.ConfigError", "config.Reader", "config.load_yaml", "geometry.skew",
+                "kernels._OPTS", "kernels._f8_1", "kernels._f8_2", "kernels._f8_3", "kernels._i8_1",
+                "kernels.chordal_mean_rotation_kernel", "kernels.print_cache_report"}
+    assert used == declared, sorted(used ^ declared)
+    doc = mm_object_fem.__doc__
+    for name in declared - {"kernels._f8_1", "kernels._f8_2", "kernels._f8_3", "kernels._i8_1",
+                            "kernels.print_cache_report"}:
+        assert name.split(".")[-1] in doc, name

@@ -33,6 +33,8 @@ from pathlib import Path
 from mm_dynamics.config import Reader, load_yaml
 from mm_dynamics.errors import ConfigError
 
+from .elements.material import check_material
+
 
 @dataclass(frozen=True)
 class Material:
@@ -134,11 +136,11 @@ def object_spec_from_dict(data: dict, source: str, base_dir: Path) -> ObjectSpec
     r.raw("description", None)
     mesh = _mesh_spec(r.child("mesh"), base_dir)
     m = r.child("material")
-    young = m.number("young", positive=True)
-    poisson = m.number("poisson")
-    if not -1.0 < poisson < 0.5:
-        raise m.error("poisson", f"must satisfy -1 < poisson < 0.5, got {poisson}")
-    density = m.number("density", positive=True)
+    try:
+        young, poisson, density = check_material(m.number("young"), m.number("poisson"), m.number("density"))
+    except ValueError as exc:
+        key, msg = str(exc).split(": ", 1)
+        raise m.error(key, msg) from None
     d = m.child("damping", {})
     alpha = d.number("alpha", 0.0, nonnegative=True)
     beta = d.number("beta", 0.0, nonnegative=True)

@@ -51,7 +51,8 @@ from mm_dynamics.kernels import chordal_mean_rotation_kernel
 from .grasp import grasp_dofs, grasp_transform
 from .kernels import (apply_grasps_kernel, frames_constant_acceleration_kernel, ga_residual_kernel,
                       grasp_resync_kernel, grasp_wrench_kernel, inertia_kernel, newmark_update_kernel,
-                      newton_update_kernel, so3_exp_kernel)
+                      newton_update_kernel)
+from .so3 import rotation_exp
 from .model import GRAVITY, FEObject
 
 _NO_R = np.zeros((0, 3, 3))
@@ -59,15 +60,6 @@ _NO_V = np.zeros((0, 3))
 _NO_LAMBDA = np.zeros((0, 6, 6))
 _NO_S = np.zeros((0, 0))
 _EYE3 = np.eye(3)
-
-
-def rotation_exp(theta: np.ndarray) -> np.ndarray:
-    """Rodrigues: exp([θ]×) for θ (..., 3) [rad] → (..., 3, 3) (``kernels.so3_exp_kernel``)."""
-    theta = np.asarray(theta, float)
-    flat = np.ascontiguousarray(theta.reshape(-1, 3))
-    out = np.empty((flat.shape[0], 3, 3))
-    so3_exp_kernel(flat, out)
-    return out.reshape(theta.shape[:-1] + (3, 3))
 
 
 @dataclass

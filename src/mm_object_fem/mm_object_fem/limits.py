@@ -12,7 +12,7 @@ import numpy as np
 
 from mm_dynamics.geometry import skew
 
-from .dynamics import rotation_exp
+from .so3 import rotation_exp
 from .model import FEObject
 
 

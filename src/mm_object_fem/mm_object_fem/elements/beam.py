@@ -63,6 +63,7 @@ import scipy.sparse as sp
 from ..assembly import Pattern
 from ..kernels import beam_deformations_kernel, beam_forces_kernel, beam_von_mises_kernel
 from .base import InternalForces
+from .material import check_material
 
 _NO_GRADIENT = np.zeros((0, 8))
 
@@ -126,11 +127,7 @@ class CorotationalBeams:
         for e, (a, b) in enumerate(seg):
             if not (0 <= a < n and 0 <= b < n):
                 raise ValueError(f"segment {e}: node index out of range 0..{n - 1} ({a}, {b})")
-        for name, val in (("young", young), ("density", density)):
-            if not np.isfinite(val) or val <= 0.0:
-                raise ValueError(f"{name}: must be > 0 (got {val!r})")
-        if not np.isfinite(poisson) or not (-1.0 < poisson < 0.5):
-            raise ValueError(f"poisson: must satisfy -1 < nu < 0.5 (got {poisson!r})")
+        young, poisson, density = check_material(young, poisson, density)
         for attr in ("area", "Iy", "Iz", "J", "c_y", "c_z", "stress_kernel_params"):
             if not hasattr(section, attr):
                 raise ValueError(f"section: {type(section).__name__} lacks '{attr}'")

@@ -28,7 +28,7 @@ element's rigid rotation first:
 
 Robustness: R is computed with a vectorised Newton iteration X ← ½(γX + γ⁻¹X⁻ᵀ) from X = F
 (Higham 1986; determinant scaling γ in the first step), which converges quadratically to the
-orthogonal polar factor; the stopping rule uses det X − 1 ≥ ‖X − R‖₂ (``kernels._polar_rotation``) and
+orthogonal polar factor; the stopping rule uses det X − 1 ≥ ‖X − R‖₂ (``so3._polar_rotation``) and
 leaves an error ≤ 1e-15 (2 steps at strains ≲ 1e-4, 3 up to ~1e-2, 4 at 0.1).  Elements with
 det F ≤ 1e-6 (inverted, flat, or nearly so) and any element not converged after 30 steps use
 a batched SVD F = U Σ Vᵀ instead, with the reflection fix of Irving et al. (2004): if
@@ -91,6 +91,7 @@ from ..assembly import Pattern
 from ..kernels import tet_forces_kernel, tet_stress_kernel, tet_von_mises_kernel
 from ..meshes import check_connected
 from .base import InternalForces
+from .material import check_material
 
 _NO_GRADIENT = np.zeros((0, 6))
 _NO_R = np.zeros((0, 3, 3))
@@ -167,13 +168,7 @@ class CorotationalTets:
 
     def __init__(self, nodes0: np.ndarray, tets: np.ndarray, young: float, poisson: float,
                  density: float, damping_mass: str = "consistent", require_connected: bool = True):
-        young, poisson, density = float(young), float(poisson), float(density)
-        if not np.isfinite(young) or young <= 0.0:
-            raise ValueError(f"young: Young's modulus must be > 0 Pa (got {young:g})")
-        if not np.isfinite(poisson) or not -1.0 < poisson < 0.5:
-            raise ValueError(f"poisson: Poisson's ratio must satisfy -1 < nu < 0.5 (got {poisson:g})")
-        if not np.isfinite(density) or density <= 0.0:
-            raise ValueError(f"density: must be > 0 kg/m³ (got {density:g})")
+        young, poisson, density = check_material(young, poisson, density)
         if damping_mass not in ("consistent", "lumped"):
             raise ValueError(f"damping_mass: must be 'consistent' or 'lumped' (got {damping_mass!r})")
         X = np.array(nodes0, dtype=float)

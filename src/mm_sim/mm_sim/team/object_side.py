@@ -17,7 +17,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from mm_object_fem.dynamics import GeneralizedAlpha, GraspImpedance, GraspMotion, ObjectState, rotation_exp
+from mm_object_fem.dynamics import GeneralizedAlpha, GraspImpedance, GraspMotion, ObjectState
+from mm_object_fem.so3 import rotation_exp
 
 from .exchange import GraspLoad, RobotExchange
 
