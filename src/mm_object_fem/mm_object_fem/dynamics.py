@@ -49,9 +49,9 @@ import scipy.sparse.linalg as spla
 from mm_dynamics.kernels import chordal_mean_rotation_kernel
 
 from .grasp import grasp_dofs, grasp_transform
-from .kernels import (apply_grasps_kernel, frames_constant_acceleration_kernel, ga_residual_kernel,
-                      grasp_resync_kernel, grasp_wrench_kernel, inertia_kernel, newmark_update_kernel,
-                      newton_update_kernel)
+from .kernels import (apply_grasps_kernel, corotated_residual_kernel, frames_constant_acceleration_kernel,
+                      ga_residual_kernel, grasp_resync_kernel, grasp_wrench_kernel, inertia_kernel,
+                      newmark_update_kernel, newton_update_kernel)
 from .so3 import rotation_exp
 from .model import GRAVITY, FEObject
 
@@ -133,8 +133,9 @@ class _Frames:
         return f
 
     def motions(self, names: tuple[str, ...]) -> dict[str, GraspMotion]:
-        return {n: GraspMotion(self.P[k].copy(), self.Rg[k].copy(), self.V[k].copy(), self.W[k].copy(),
-                               self.A[k].copy(), self.AL[k].copy()) for k, n in enumerate(names)}
+        """The motions as GraspMotion views of these arrays (do not modify the arrays afterwards)."""
+        return {n: GraspMotion(self.P[k], self.Rg[k], self.V[k], self.W[k], self.A[k], self.AL[k])
+                for k, n in enumerate(names)}
 
 
 class GeneralizedAlpha:
@@ -179,6 +180,7 @@ class GeneralizedAlpha:
         self._r0 = (obj.nodes0[self._gnodes] - np.array([obj.grasp_points[g] for g in self.grasped])[self._ggrasp]
                     if nodes else np.zeros((0, 3)))
         self.f_gravity = obj.gravity_force(gravity)
+        self._gravity_scale = float(np.abs(self.f_gravity).max())
         self.M = obj.M.tocsr()
         self.tdofs = obj.translation_dofs().ravel()
         self.rdofs = (np.arange(n)[:, None] * d + 3 + np.arange(3)[None, :]).ravel() if d == 6 else None
@@ -282,12 +284,7 @@ class GeneralizedAlpha:
             Jw = np.einsum("nij,njk,nlk->nil", s.R, self.J_body, s.R)
             A[self._jw_pos] += (1 - self.am) * Jw.ravel()
             A_att[self._jw_pos] += (1 - self.am) * Jw.ravel()
-        self._lu = lu = spla.splu(self._csc_ff(A))
-        i32 = lambda a: np.ascontiguousarray(a, dtype=np.int32)
-        L, U = sp.tril(lu.L, -1, format="csr"), sp.triu(lu.U, 1, format="csr")   # strict parts, rows
-        self._factors = (i32(L.indptr), i32(L.indices), np.ascontiguousarray(L.data), i32(U.indptr),
-                         i32(U.indices), np.ascontiguousarray(U.data), np.ascontiguousarray(lu.U.diagonal()),
-                         i32(lu.perm_r), i32(lu.perm_c))
+        self._lu = spla.splu(self._csc_ff(A))
         self._A, self._A_att = A, A_att
         # tangents restricted to the grasped columns, for the linear update of a resynchronized state
         self._KC_fixed = (self._block("aG", K), self._block("aG", C))
@@ -412,13 +409,14 @@ class GeneralizedAlpha:
         refact = False
         g_old = s.g
         inertia_old = s.inertia if s.inertia is not None else self._inertia(s)
-        scale = max(np.abs(fext1).max(), np.abs(inertia_old).max(), 1e-12)
+        scale = max(np.abs(fext1).max() if f_ext is not None else self._gravity_scale, np.abs(inertia_old).max(),
+                    1e-12)
         if attached is not None:
             scale = max(scale, np.abs(force).max())
         tol = max(self.tol * scale, self.force_floor)
         pat, group, mat, free = self.pattern, self.obj.group, self.mat, self.free
         f_el, f_d, g1, r, inertia_new = (np.empty(nd) for _ in range(5))
-        work, y = np.empty(free.size), np.empty(free.size)
+        work = np.empty(free.size)
         wrenches, rg = np.zeros((m, 6)), np.zeros((m, 6))
         empty = np.empty(0)
         for it in range(1, self.max_iter + 1):
@@ -446,12 +444,13 @@ class GeneralizedAlpha:
                 self._factorize(new, self._K, self._C, f)
                 refact = True
             Q = self._co_rotation(f.Rg)
+            corotated_residual_kernel(r, free, Q, work)
+            y = self._lu.solve(work)
             if attached is None:
-                newton_update_kernel(r, free, *self._factors, Q, work, y, _NO_S, _NO_LAMBDA, _NO_S, _NO_S, rg, a_vec,
-                                     a_g)
+                newton_update_kernel(y, free, Q, _NO_S, _NO_LAMBDA, _NO_S, _NO_S, rg, a_vec, a_g)
             else:
                 S_obj, X, _, T3 = self._schur
-                newton_update_kernel(r, free, *self._factors, Q, work, y, S_obj, Lam, T3, X, rg, a_vec, a_g)
+                newton_update_kernel(y, free, Q, S_obj, Lam, T3, X, rg, a_vec, a_g)
                 frames_constant_acceleration_kernel(f0.P, f0.Rg, f0.V, f0.W, a_g, h, f.P, f.Rg, f.V, f.W, f.A,
                                                     f.AL)
         else:
@@ -465,7 +464,7 @@ class GeneralizedAlpha:
         self._stale = it > self.reuse  # slow convergence: refresh the factorization next step
         info = StepInfo(it, refact)
         for k, name in enumerate(names):
-            info.grasp_wrenches[name] = wrenches[k].copy()
+            info.grasp_wrenches[name] = wrenches[k]
         return new, info
 
     def resync_grasps(self, s: ObjectState, frames: dict[str, GraspMotion]) -> ObjectState:

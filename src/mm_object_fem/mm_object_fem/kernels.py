@@ -946,41 +946,29 @@ def _rotate_blocks(Q, src, dst, transpose):
                 dst[o + i] = Q[i, 0] * s0 + Q[i, 1] * s1 + Q[i, 2] * s2
 
 
-@numba.njit(numba.void(_f8_1, _i8_1, numba.int32[::1], numba.int32[::1], _f8_1, numba.int32[::1], numba.int32[::1],
-                       _f8_1, _f8_1, numba.int32[::1], numba.int32[::1], _f8_2, _f8_1, _f8_1, _f8_2, _f8_3, _f8_2,
-                       _f8_2, _f8_2, _f8_1, _f8_2), **_OPTS)
-def newton_update_kernel(r, free, Lp, Li, Lx, Up, Ui, Ux, Ud, perm_r, perm_c, Q, work, y, S_obj, Lam, T3, X, rg,
-                         a_vec, a_g):
-    """One Newton update of the generalized-α accelerations from the residual r (ndof,), with the Newton matrix
-    factorized in a configuration rotated by Qᵀ from the current one (co-rotated reuse: for a rigid rotation Q of
-    the object since the factorization, A = Q̃ A_f Q̃ᵀ with Q̃ = diag(Q, …) on every 3-block of DOFs, and the
-    grasp quantities S_obj, X, T3 transform alike; Q = I solves with A_f itself).
+@numba.njit(numba.void(_f8_1, _i8_1, _f8_2, _f8_1), **_OPTS)
+def corotated_residual_kernel(r, free, Q, out):
+    """out = Q̃ᵀ r_f: the free part of the residual r (ndof,) in the factorization's frame (Q̃ = diag(Q, …) on
+    every 3-block; :func:`newton_update_kernel`)."""
+    rf = np.empty(free.size)
+    for i in range(free.size):
+        rf[i] = r[free[i]]
+    _rotate_blocks(Q, rf, out, True)
 
-    y' = A_f⁻¹ Q̃ᵀ r_f with the sparse LU Pr A_f Pc = L U (CSR factors, row-oriented substitution: the strictly
-    lower part of the unit lower L (Lp, Li, Lx), the strictly upper part of U (Up, Ui, Ux) and U's diagonal Ud;
-    A x = b ⇔ L U z = Pr b, x = Pc z, i.e. (Pr b)[perm_r[i]] = b[i], x[i] = z[perm_c[i]]).  Prescribed grasps
-    (Lam empty): a_f −= Q̃ y'.  Attached grasps: the Schur complement on the grasp coordinates,
-    (S_obj + Q̃ᵀ diag(Λ_k) Q̃) δ' = Q̃ᵀ r_g − T3 y' (Gaussian elimination with partial pivoting, 6m unknowns),
-    a_f −= Q̃ (y' − X δ'), ā −= Q̃ δ' (``dynamics`` docstring).  y (n_free,) receives y'."""
+
+@numba.njit(numba.void(_f8_1, _i8_1, _f8_2, _f8_2, _f8_3, _f8_2, _f8_2, _f8_2, _f8_1, _f8_2), **_OPTS)
+def newton_update_kernel(y, free, Q, S_obj, Lam, T3, X, rg, a_vec, a_g):
+    """One Newton update of the generalized-α accelerations, with the Newton matrix factorized in a configuration
+    rotated by Qᵀ from the current one (co-rotated reuse: for a rigid rotation Q of the object since the
+    factorization, A = Q̃ A_f Q̃ᵀ with Q̃ = diag(Q, …) on every 3-block of DOFs, and the grasp quantities S_obj, X,
+    T3 transform alike; Q = I is the plain reuse).
+
+    y = A_f⁻¹ Q̃ᵀ r_f (the factorization's solve of :func:`corotated_residual_kernel`'s output).  Prescribed
+    grasps (Lam empty): a_f −= Q̃ y.  Attached grasps: the Schur complement on the grasp coordinates,
+    (S_obj + Q̃ᵀ diag(Λ_k) Q̃) δ' = Q̃ᵀ r_g − T3 y (Gaussian elimination with partial pivoting, 6m unknowns),
+    a_f −= Q̃ (y − X δ'), ā −= Q̃ δ' (``dynamics`` docstring)."""
     n = free.size
     rf = np.empty(n)
-    for i in range(n):
-        rf[i] = r[free[i]]
-    _rotate_blocks(Q, rf, y, True)
-    for i in range(n):
-        work[perm_r[i]] = y[i]
-    for i in range(n):                                  # L z = Pr b (unit diagonal)
-        acc = work[i]
-        for p in range(Lp[i], Lp[i + 1]):
-            acc -= Lx[p] * work[Li[p]]
-        work[i] = acc
-    for i in range(n - 1, -1, -1):                      # U z = …
-        acc = work[i]
-        for p in range(Up[i], Up[i + 1]):
-            acc -= Ux[p] * work[Ui[p]]
-        work[i] = acc / Ud[i]
-    for i in range(n):
-        y[i] = work[perm_c[i]]
     m = Lam.shape[0]
     if m == 0:
         _rotate_blocks(Q, y, rf, False)
@@ -1091,7 +1079,8 @@ def grasp_resync_kernel(x0, R0, v0, w0, x1, R1, v1, w1, nodes, slot, Kp, Ki, Kx,
 
 KERNELS = (beam_von_mises_kernel, tet_von_mises_kernel, tet_forces_kernel, tet_stress_kernel, beam_deformations_kernel, beam_forces_kernel, so3_exp_kernel,
            newmark_update_kernel, apply_grasps_kernel, inertia_kernel, ga_residual_kernel, grasp_wrench_kernel,
-           frames_constant_acceleration_kernel, newton_update_kernel, grasp_resync_kernel)
+           frames_constant_acceleration_kernel, corotated_residual_kernel, newton_update_kernel,
+           grasp_resync_kernel)
 
 if __name__ == "__main__":   # make venv: compile (or load) every kernel into the cache
     from mm_dynamics.kernels import print_cache_report
