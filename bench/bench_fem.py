@@ -1,8 +1,11 @@
-"""Benchmark: generalized-α step cost of tetrahedral objects from ~1k to ~50k DOF, and the log-log slope.
+"""Benchmark: the object's generalized-α step, measured in this one run.
 
-A box of the bale material held at two grasp regions, in motion under gravity (so Newton really
-iterates), dt = 5 ms.  Prints DOF, median step time and the fitted slope of log(time) vs log(DOF).
-Goals: 1k-DOF step ≤ 2 ms, slope ≤ 1.35.
+1. The polymer beam of two_mm_beam with its grasps attached (the co-simulation's object side), over the first
+   2 s of the carry: median step and grasp resynchronization (goal: step ≤ 0.3 ms).
+2. Tetrahedral boxes of the bale material from ~1k to ~43k DOF held at two grasp regions, in motion under
+   gravity (so Newton really iterates), dt = 5 ms: DOF, median step, the fitted slope of log(time) vs log(DOF)
+   (goal ≤ 1.35) and the step at 945 DOF (goal ≤ 1.5 ms).  ``BEFORE`` holds the same rows measured on this
+   machine before the compiled element kernels (numpy elements, 2026-12-17): every size should be faster.
 """
 
 from __future__ import annotations
@@ -16,16 +19,44 @@ from pathlib import Path
 import numpy as np
 
 ROOT = Path(__file__).resolve().parents[1]
+BEFORE = {720: 3.8, 2457: 12.0, 7410: 58.6, 20412: 277.0, 43470: 670.0}   # ms per step, numpy elements
+
+
+def beam_attached() -> None:
+    from mm_sim.scenario import load_scenario
+    from mm_sim.team.assembly import build_team
+
+    team = build_team(load_scenario(ROOT / "config" / "scenarios" / "two_mm_beam.yaml"))
+    ga = team.object.integrator
+    times: dict[str, list[float]] = {"step": [], "resync_grasps": []}
+    for key in times:
+        fn = getattr(ga, key)
+
+        def timed(*a, fn=fn, key=key, **k):
+            t0 = time.perf_counter()
+            out = fn(*a, **k)
+            times[key].append(time.perf_counter() - t0)
+            return out
+        setattr(ga, key, timed)
+    iters = []
+    for _ in range(400):
+        team.step()
+        iters.append(team.object.iterations)
+    print(f"beam (polymer_beam, {ga.obj.ndof} DOF, 2 grasps attached, two_mm_beam 0-2 s): step "
+          f"{statistics.median(times['step']) * 1e3:.3f} ms median (goal <= 0.3 ms), resync "
+          f"{statistics.median(times['resync_grasps']) * 1e3:.3f} ms, Newton iterations "
+          f"{statistics.mean(iters):.2f} mean, factorizations {ga.factorizations}", flush=True)
 
 
 def main() -> int:
+    beam_attached()
     from mm_object_fem.config import GraspRegion, MeshSpec, load_object_spec
     from mm_object_fem.dynamics import GeneralizedAlpha, GraspMotion
     from mm_object_fem.model import build_object
 
     base = load_object_spec(ROOT / "config/objects/bale.yaml")
     rows = []
-    for div in [(7, 5, 4), (12, 8, 6), (18, 12, 9), (26, 17, 13), (34, 22, 17)]:
+    for div in [(7, 5, 4), (8, 6, 4), (12, 8, 6), (18, 12, 9), (26, 17, 13), (34, 22, 17)]:
         size = base.mesh.params["size"]
         spec = replace(base, mesh=MeshSpec("box", {"size": size, "divisions": div}),
                        grasps=(GraspRegion("a", (-size[0] / 2, 0.0, 0.0), 0.15),
@@ -53,14 +84,16 @@ def main() -> int:
             times.append(time.perf_counter() - t0)
             iters.append(info.iterations)
         rows.append((obj.ndof, statistics.median(times), statistics.median(iters), ga.factorizations))
+        before = BEFORE.get(obj.ndof)
+        vs = f"  before {before:6.1f} ms ({before / (statistics.median(times) * 1e3):.2f}x faster now)" if before else ""
         print(f"{obj.ndof:7d} DOF  step {statistics.median(times) * 1e3:8.2f} ms  "
-              f"Newton iterations {statistics.median(iters):.0f}  factorizations so far {ga.factorizations}",
+              f"Newton iterations {statistics.median(iters):.0f}  factorizations so far {ga.factorizations}{vs}",
               flush=True)
     dof = np.array([r[0] for r in rows], float)
     t = np.array([r[1] for r in rows])
     slope = np.polyfit(np.log(dof), np.log(t), 1)[0]
-    t1k = np.exp(np.polyval(np.polyfit(np.log(dof), np.log(t), 1), np.log(1000.0)))
-    print(f"log-log slope {slope:.2f} (goal <= 1.35); step at 1k DOF (fit) {t1k * 1e3:.2f} ms (goal <= 2 ms)")
+    t1k = t[list(dof).index(945)]
+    print(f"log-log slope {slope:.2f} (goal <= 1.35); step at 945 DOF {t1k * 1e3:.2f} ms (goal <= 1.5 ms)")
     return 0
 
 

@@ -198,6 +198,14 @@ class GeneralizedAlpha:
             self._jw_pos = pat.positions(np.repeat(blk, 3, axis=1).ravel(), np.tile(blk, (1, 3)).ravel())
         else:
             self._M_lin = self._M_data
+        # the translational mass is m_node ⊗ I₃ (rigid-motion invariant elements): the inertia kernel uses m_node
+        m_node = self.M[::d][:, ::d].tocsr()
+        m_node.sort_indices()
+        M_lin = pat.csr(self._M_lin)
+        if abs(M_lin - sp.kron(m_node, sp.diags([1.0, 1.0, 1.0] + [0.0] * (d - 3)), format="csr")).max() > \
+                1e-12 * abs(m_node).max():
+            raise ValueError(f"{obj.spec.name}: the translational mass matrix is not m ⊗ I3")
+        self._m_node = (m_node.indptr.astype(np.int32), m_node.indices.astype(np.int32), m_node.data)
         tperm = pat.positions(cols, rows)                          # data position of the transposed entry
         ptr, ind, src = pat.submatrix(self.free, self.free)
         self._ff = (ptr, ind, tperm[src])                          # CSC of A_ff = CSR of A_ffᵀ (symmetric pattern)
@@ -251,9 +259,7 @@ class GeneralizedAlpha:
         """M a (+ J_w α + ω × J_w ω on rotational DOFs) (``kernels.inertia_kernel``)."""
         out = np.empty(self.obj.ndof)
         R, w, al = self._rot(s)
-        pat = self.pattern
-        inertia_kernel(pat.indptr, pat.indices, self._M_lin, self._pack(s.a, s.al) if a_vec is None else a_vec,
-                       R, self.J_body, w, al, out)
+        inertia_kernel(*self._m_node, self._pack(s.a, s.al) if a_vec is None else a_vec, R, self.J_body, w, al, out)
         return out
 
     def _apply_grasps(self, s: ObjectState, f: _Frames, a_vec: np.ndarray) -> None:
@@ -414,7 +420,7 @@ class GeneralizedAlpha:
         if attached is not None:
             scale = max(scale, np.abs(force).max())
         tol = max(self.tol * scale, self.force_floor)
-        pat, group, mat, free = self.pattern, self.obj.group, self.mat, self.free
+        group, mat, free = self.obj.group, self.mat, self.free
         f_el, f_d, g1, r, inertia_new = (np.empty(nd) for _ in range(5))
         work = np.empty(free.size)
         wrenches, rg = np.zeros((m, 6)), np.zeros((m, 6))
@@ -430,7 +436,7 @@ class GeneralizedAlpha:
             refresh = self._lu is None or it % (self.reuse + 1) == 0 or (it == 1 and self._stale)
             group.forces_into(new.x, R1, new.v, w1, mat.alpha, mat.beta, refresh, f_el, f_d,
                               self._K if refresh else empty, self._C if refresh else empty)
-            inertia_kernel(pat.indptr, pat.indices, self._M_lin, a_vec, R1, self.J_body, w1, al1, inertia_new)
+            inertia_kernel(*self._m_node, a_vec, R1, self.J_body, w1, al1, inertia_new)
             res = ga_residual_kernel(inertia_new, inertia_old, f_el, f_d, fext1, g_old, am, af, free, g1, r)
             if m:
                 res_g = grasp_wrench_kernel(r, new.x, self._gnodes, self._goffsets, f.P, Lam, a_g, force, wrenches, rg)

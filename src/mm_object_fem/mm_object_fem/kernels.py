@@ -824,16 +824,20 @@ def apply_grasps_kernel(nodes, grasp, r0, P, Rg, V, W, A, AL, x, R, v, w, a, al,
 
 @numba.njit(numba.void(numba.int32[::1], numba.int32[::1], _f8_1, _f8_1, _f8_3, _f8_3, _f8_2, _f8_2, _f8_1),
             **_OPTS)
-def inertia_kernel(indptr, indices, M_lin, a_vec, R, J_body, w, al, out):
+def inertia_kernel(indptr, indices, m_node, a_vec, R, J_body, w, al, out):
     """out = M a (+ J_w α + ω × J_w ω on the rotational DOFs of 6-DOF nodes, J_w = R J_body Rᵀ) [N, N m]:
-    the inertia forces of the object at packed accelerations a_vec; M_lin (CSR data of the pattern
-    indptr/indices) is the mass matrix with its rotational rows and columns zeroed for 6-DOF nodes."""
-    n = a_vec.size
-    for i in range(n):
-        acc = 0.0
+    the inertia forces of the object at packed accelerations a_vec (N d,).  The translational mass is
+    m_node ⊗ I₃ (both element types): m_node is the N × N nodal mass matrix in CSR (indptr, indices, data)."""
+    Nn = indptr.size - 1
+    d = a_vec.size // Nn
+    for i in range(Nn):
+        a0 = a1 = a2 = 0.0
         for p in range(indptr[i], indptr[i + 1]):
-            acc += M_lin[p] * a_vec[indices[p]]
-        out[i] = acc
+            mij, o = m_node[p], d * indices[p]
+            a0 += mij * a_vec[o]
+            a1 += mij * a_vec[o + 1]
+            a2 += mij * a_vec[o + 2]
+        out[d * i], out[d * i + 1], out[d * i + 2] = a0, a1, a2
     N = w.shape[0]
     if N == 0:
         return
