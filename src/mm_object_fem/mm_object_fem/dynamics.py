@@ -50,8 +50,8 @@ from mm_dynamics.kernels import chordal_mean_rotation_kernel
 
 from .grasp import grasp_dofs, grasp_transform
 from .kernels import (apply_grasps_kernel, corotated_residual_kernel, frames_constant_acceleration_kernel,
-                      ga_residual_kernel, grasp_resync_kernel, grasp_wrench_kernel, inertia_kernel,
-                      newmark_update_kernel, newton_update_kernel)
+                      ga_predict_kernel, ga_residual_kernel, grasp_resync_kernel, grasp_wrench_kernel,
+                      inertia_kernel, newton_update_kernel)
 from .so3 import rotation_exp
 from .model import GRAVITY, FEObject
 
@@ -410,8 +410,10 @@ class GeneralizedAlpha:
             frames_constant_acceleration_kernel(f0.P, f0.Rg, f0.V, f0.W, a_g, h, f.P, f.Rg, f.V, f.W, f.A, f.AL)
         else:
             f = _Frames.of(grasps(t1), names) if m else _Frames(0)
+            f0 = f
             Lam = _NO_LAMBDA
             a_g = force = np.zeros((m, 6))
+        f0_args = (f0.P, f0.Rg, f0.V, f0.W, h, f.P, f.Rg, f.V, f.W, f.A, f.AL)
         refact = False
         g_old = s.g
         inertia_old = s.inertia if s.inertia is not None else self._inertia(s)
@@ -425,40 +427,34 @@ class GeneralizedAlpha:
         work = np.empty(free.size)
         wrenches, rg = np.zeros((m, 6)), np.zeros((m, 6))
         empty = np.empty(0)
+        Q = None          # the object's rotation since the factorization: once per step and factorization
         for it in range(1, self.max_iter + 1):
-            newmark_update_kernel(s.x, R0, s.v, s.a, w0, al0, a_vec, h, self.gamma, self.beta,
-                                  new.x, R1, new.v, new.a, w1, al1)
-            if m:
-                apply_grasps_kernel(self._gnodes, self._ggrasp, self._r0, f.P, f.Rg, f.V, f.W, f.A, f.AL,
-                                    new.x, R1, new.v, w1, new.a, al1, a_vec)
+            ga_predict_kernel(s.x, R0, s.v, s.a, w0, al0, a_vec, h, self.gamma, self.beta, new.x, R1, new.v, new.a,
+                              w1, al1, self._gnodes, self._ggrasp, self._r0, f.P, f.Rg, f.V, f.W, f.A, f.AL)
             # refresh the factorization on first use, after a slow previous step, and every
             # ``reuse`` iterations of a step that does not converge on the current one
             refresh = self._lu is None or it % (self.reuse + 1) == 0 or (it == 1 and self._stale)
             group.forces_into(new.x, R1, new.v, w1, mat.alpha, mat.beta, refresh, f_el, f_d,
                               self._K if refresh else empty, self._C if refresh else empty)
-            inertia_kernel(*self._m_node, a_vec, R1, self.J_body, w1, al1, inertia_new)
-            res = ga_residual_kernel(inertia_new, inertia_old, f_el, f_d, fext1, g_old, am, af, free, g1, r)
-            if m:
-                res_g = grasp_wrench_kernel(r, new.x, self._gnodes, self._goffsets, f.P, Lam, a_g, force, wrenches, rg)
-                if res_g > res or res_g != res_g:     # the larger, or NaN (a NaN res stays)
-                    res = res_g
+            res = ga_residual_kernel(*self._m_node, a_vec, R1, self.J_body, w1, al1, inertia_new, inertia_old, f_el,
+                                     f_d, fext1, g_old, am, af, free, g1, r, new.x, self._gnodes, self._goffsets,
+                                     f.P, Lam, a_g, force, wrenches, rg)
             if res <= tol:
                 break
             if not np.isfinite(res):
                 raise FloatingPointError(f"generalized-α diverged at t={t1:.4f} s (non-finite residual)")
             if refresh:
                 self._factorize(new, self._K, self._C, f)
-                refact = True
-            Q = self._co_rotation(f.Rg)
+                refact, Q = True, None
+            if Q is None:
+                Q = self._co_rotation(f.Rg)
             corotated_residual_kernel(r, free, Q, work)
             y = self._lu.solve(work)
             if attached is None:
-                newton_update_kernel(y, free, Q, _NO_S, _NO_LAMBDA, _NO_S, _NO_S, rg, a_vec, a_g)
+                newton_update_kernel(y, free, Q, _NO_S, _NO_LAMBDA, _NO_S, _NO_S, rg, a_vec, a_g, *f0_args)
             else:
                 S_obj, X, _, T3 = self._schur
-                newton_update_kernel(y, free, Q, S_obj, Lam, T3, X, rg, a_vec, a_g)
-                frames_constant_acceleration_kernel(f0.P, f0.Rg, f0.V, f0.W, a_g, h, f.P, f.Rg, f.V, f.W, f.A,
-                                                    f.AL)
+                newton_update_kernel(y, free, Q, S_obj, Lam, T3, X, rg, a_vec, a_g, *f0_args)
         else:
             raise FloatingPointError(f"generalized-α Newton did not converge in {self.max_iter} iterations "
                                      f"at t={t1:.4f} s (residual {res:.3e})")

@@ -822,6 +822,17 @@ def apply_grasps_kernel(nodes, grasp, r0, P, Rg, V, W, A, AL, x, R, v, w, a, al,
                     R[n, i, c] = Rg[k, i, c]
 
 
+@numba.njit(numba.void(_f8_2, _f8_3, _f8_2, _f8_2, _f8_2, _f8_2, _f8_1, numba.float64, numba.float64,
+                       numba.float64, _f8_2, _f8_3, _f8_2, _f8_2, _f8_2, _f8_2, _i8_1, _i8_1, _f8_2, _f8_2, _f8_3,
+                       _f8_2, _f8_2, _f8_2, _f8_2), **_OPTS)
+def ga_predict_kernel(x0, R0, v0, a0, w0, al0, a_vec, h, gamma, beta, x1, R1, v1, a1, w1, al1, nodes, grasp, r0,
+                      P, Rg, V, W, A, AL):
+    """The state of one Newton iterate: :func:`newmark_update_kernel` from a_vec, then the grasped nodes on their
+    frames (:func:`apply_grasps_kernel`, which also sets their entries of a_vec)."""
+    newmark_update_kernel(x0, R0, v0, a0, w0, al0, a_vec, h, gamma, beta, x1, R1, v1, a1, w1, al1)
+    apply_grasps_kernel(nodes, grasp, r0, P, Rg, V, W, A, AL, x1, R1, v1, w1, a1, al1, a_vec)
+
+
 @numba.njit(numba.void(numba.int32[::1], numba.int32[::1], _f8_1, _f8_1, _f8_3, _f8_3, _f8_2, _f8_2, _f8_1),
             **_OPTS)
 def inertia_kernel(indptr, indices, m_node, a_vec, R, J_body, w, al, out):
@@ -861,9 +872,8 @@ def inertia_kernel(indptr, indices, m_node, a_vec, R, J_body, w, al, out):
         out[o + 2] = Jw[2, 0] * al[i, 0] + Jw[2, 1] * al[i, 1] + Jw[2, 2] * al[i, 2] + (w0 * h1 - w1 * h0)
 
 
-@numba.njit(numba.float64(_f8_1, _f8_1, _f8_1, _f8_1, _f8_1, _f8_1, numba.float64, numba.float64, _i8_1,
-                          _f8_1, _f8_1), **_OPTS)
-def ga_residual_kernel(inertia1, inertia0, f_el, f_d, f_ext, g0, alpha_m, alpha_f, free, g1, r):
+@numba.njit(inline="always", **_OPTS)
+def _ga_residual(inertia1, inertia0, f_el, f_d, f_ext, g0, alpha_m, alpha_f, free, g1, r):
     """Generalized-α residual r = (1 − α_m) I₁ + α_m I₀ + (1 − α_f) g₁ + α_f g₀ with g₁ = f_el + f_d − f_ext
     (into g1 and r, (ndof,) [N, N m]); returns max |r| over the free DOFs."""
     for i in range(r.size):
@@ -917,6 +927,23 @@ def grasp_wrench_kernel(r, x, nodes, offsets, P, Lam, a_g, force, wrench, rg):
     return res
 
 
+@numba.njit(numba.float64(numba.int32[::1], numba.int32[::1], _f8_1, _f8_1, _f8_3, _f8_3, _f8_2, _f8_2, _f8_1, _f8_1,
+                          _f8_1, _f8_1, _f8_1, _f8_1, numba.float64, numba.float64, _i8_1, _f8_1, _f8_1, _f8_2, _i8_1,
+                          _i8_1, _f8_2, _f8_3, _f8_2, _f8_2, _f8_2, _f8_2), **_OPTS)
+def ga_residual_kernel(m_ptr, m_ind, m_node, a_vec, R, J_body, w, al, inertia1, inertia0, f_el, f_d, f_ext, g0,
+                       alpha_m, alpha_f, free, g1, r, x, nodes, offsets, P, Lam, a_g, force, wrench, rg):
+    """The Newton residual of one iteration: inertia1 = :func:`inertia_kernel`, r and g1 of :func:`_ga_residual`,
+    and with grasps (offsets of m + 1 > 1 entries) the wrenches and grasp-body residuals of
+    :func:`grasp_wrench_kernel`.  Returns the larger of max |r_free| and max |r_g| (NaN if either is NaN)."""
+    inertia_kernel(m_ptr, m_ind, m_node, a_vec, R, J_body, w, al, inertia1)
+    res = _ga_residual(inertia1, inertia0, f_el, f_d, f_ext, g0, alpha_m, alpha_f, free, g1, r)
+    if offsets.size > 1:
+        res_g = grasp_wrench_kernel(r, x, nodes, offsets, P, Lam, a_g, force, wrench, rg)
+        if res_g > res or res_g != res_g:
+            res = res_g
+    return res
+
+
 @numba.njit(numba.void(_f8_2, _f8_3, _f8_2, _f8_2, _f8_2, numba.float64, _f8_2, _f8_3, _f8_2, _f8_2, _f8_2, _f8_2),
             **_OPTS)
 def frames_constant_acceleration_kernel(P0, Rg0, V0, W0, a_g, h, P, Rg, V, W, A, AL):
@@ -960,8 +987,9 @@ def corotated_residual_kernel(r, free, Q, out):
     _rotate_blocks(Q, rf, out, True)
 
 
-@numba.njit(numba.void(_f8_1, _i8_1, _f8_2, _f8_2, _f8_3, _f8_2, _f8_2, _f8_2, _f8_1, _f8_2), **_OPTS)
-def newton_update_kernel(y, free, Q, S_obj, Lam, T3, X, rg, a_vec, a_g):
+@numba.njit(numba.void(_f8_1, _i8_1, _f8_2, _f8_2, _f8_3, _f8_2, _f8_2, _f8_2, _f8_1, _f8_2, _f8_2, _f8_3, _f8_2,
+                       _f8_2, numba.float64, _f8_2, _f8_3, _f8_2, _f8_2, _f8_2, _f8_2), **_OPTS)
+def newton_update_kernel(y, free, Q, S_obj, Lam, T3, X, rg, a_vec, a_g, P0, Rg0, V0, W0, h, P, Rg, V, W, A, AL):
     """One Newton update of the generalized-α accelerations, with the Newton matrix factorized in a configuration
     rotated by Qᵀ from the current one (co-rotated reuse: for a rigid rotation Q of the object since the
     factorization, A = Q̃ A_f Q̃ᵀ with Q̃ = diag(Q, …) on every 3-block of DOFs, and the grasp quantities S_obj, X,
@@ -970,7 +998,9 @@ def newton_update_kernel(y, free, Q, S_obj, Lam, T3, X, rg, a_vec, a_g):
     y = A_f⁻¹ Q̃ᵀ r_f (the factorization's solve of :func:`corotated_residual_kernel`'s output).  Prescribed
     grasps (Lam empty): a_f −= Q̃ y.  Attached grasps: the Schur complement on the grasp coordinates,
     (S_obj + Q̃ᵀ diag(Λ_k) Q̃) δ' = Q̃ᵀ r_g − T3 y (Gaussian elimination with partial pivoting, 6m unknowns),
-    a_f −= Q̃ (y − X δ'), ā −= Q̃ δ' (``dynamics`` docstring)."""
+    a_f −= Q̃ (y − X δ'), ā −= Q̃ δ' and the grasp frames' motions at t + h for the new ā from their motions at t
+    (P0, Rg0, V0, W0; :func:`frames_constant_acceleration_kernel` into P, Rg, V, W, A, AL) (``dynamics``
+    docstring)."""
     n = free.size
     rf = np.empty(n)
     m = Lam.shape[0]
@@ -1034,6 +1064,7 @@ def newton_update_kernel(y, free, Q, S_obj, Lam, T3, X, rg, a_vec, a_g):
     _rotate_blocks(Q, dg, rgw, False)
     for i in range(k6):
         a_g[i // 6, i % 6] -= rgw[i]
+    frames_constant_acceleration_kernel(P0, Rg0, V0, W0, a_g, h, P, Rg, V, W, A, AL)
 
 
 @numba.njit(numba.void(_f8_2, _f8_3, _f8_2, _f8_2, _f8_2, _f8_3, _f8_2, _f8_2, _i8_1, numba.int32[::1],
@@ -1081,10 +1112,10 @@ def grasp_resync_kernel(x0, R0, v0, w0, x1, R1, v1, w1, nodes, slot, Kp, Ki, Kx,
         g1[i] = g0[i] + dg[i]
 
 
-KERNELS = (beam_von_mises_kernel, tet_von_mises_kernel, tet_forces_kernel, tet_stress_kernel, beam_deformations_kernel, beam_forces_kernel, so3_exp_kernel,
-           newmark_update_kernel, apply_grasps_kernel, inertia_kernel, ga_residual_kernel, grasp_wrench_kernel,
-           frames_constant_acceleration_kernel, corotated_residual_kernel, newton_update_kernel,
-           grasp_resync_kernel)
+KERNELS = (beam_von_mises_kernel, tet_von_mises_kernel, tet_forces_kernel, tet_stress_kernel, beam_deformations_kernel,
+           beam_forces_kernel, so3_exp_kernel, newmark_update_kernel, apply_grasps_kernel, ga_predict_kernel,
+           inertia_kernel, grasp_wrench_kernel, ga_residual_kernel, frames_constant_acceleration_kernel,
+           corotated_residual_kernel, newton_update_kernel, grasp_resync_kernel)
 
 if __name__ == "__main__":   # make venv: compile (or load) every kernel into the cache
     from mm_dynamics.kernels import print_cache_report
