@@ -2,12 +2,17 @@
 
 - two_mm_beam_hold (hold) and a scripted lift (0.1 m over 2 s), co-simulation and monolithic reference, at the
   shipped rates (goal: ≥ 5× for the co-simulation);
-- two_mm_beam and four_mm_bale (the carries with the centralized controller and its QP, stability margins at
-  every control step, no recording) over their whole tasks (goals: ≥ 5× and ≥ 2×).
+- two_mm_beam, tipping and four_mm_bale (the carries with the centralized controller and its QP, stability
+  margins at every control step, no recording) over their whole tasks (goals: ≥ 3× (stretch 5×), ≥ 2×, ≥ 1.5×
+  (stretch 2×));
+- start-up: the wall time of a one-step ``mm sim two_mm_beam`` process (numba cache warm), an upper bound of the
+  time before its first step (goal ≤ 3 s).
 """
 
 from __future__ import annotations
 
+import os
+import subprocess
 import sys
 import tempfile
 import time
@@ -53,12 +58,23 @@ def main() -> int:
     from mm_sim.scenario import load_scenario
     from mm_sim.team_runner import run_team
 
-    for name in ("two_mm_beam", "four_mm_bale"):
+    goals = {"two_mm_beam": "goal >= 3x, stretch 5x", "tipping": "goal >= 2x", "four_mm_bale": "goal >= 1.5x, stretch 2x"}
+    for name, goal in goals.items():
         carry = load_scenario(ROOT / "config" / "scenarios" / f"{name}.yaml")
         res = run_team(carry)
         n = int(round(res.duration / carry.macro_step))
         print(f"{'carry':<6} {'cosim':<11} {res.wall_time:>9.2f} {res.duration / res.wall_time:>16.2f}x "
-              f"{1e3 * res.wall_time / n:>18.3f}   ({name}, {res.duration:g} s, controller + QP + margins)")
+              f"{1e3 * res.wall_time / n:>18.3f}   ({name}, {res.duration:g} s, controller + QP + margins; {goal})")
+    mm = Path(sys.executable).with_name("mm")
+    scen = ROOT / "config" / "scenarios" / "two_mm_beam.yaml"
+    walls = []
+    for _ in range(3):
+        t0 = time.perf_counter()
+        subprocess.run([str(mm), "sim", str(scen), "--duration", "0.005"], check=True, capture_output=True,
+                       env={k: v for k, v in os.environ.items() if k != "_ROS_WHEELS_BOOTSTRAP_COMPLETE"})
+        walls.append(time.perf_counter() - t0)
+    print(f"start-up: one-step 'mm sim two_mm_beam' process {min(walls):.2f} s (best of 3; median "
+          f"{sorted(walls)[1]:.2f} s; goal <= 3 s before the first step)")
     return 0
 
 

@@ -95,7 +95,7 @@ def tet_von_mises_kernel(s, grad):
 _f8_3 = numba.float64[:, :, ::1]
 
 
-@numba.njit(inline="always", **_OPTS)
+@numba.njit(**_OPTS)
 def _beam_element_kinematics(e, x, R, seg, y0, frames0, lengths0, Ma, Mb, V, M3, SC, p, Om, B, Bl):
     """Co-rotational kinematics of beam element e into V (10, 3), M3 (5, 3, 3), SC (7,), p (7,), Om (3, 12),
     B, Bl (7, 12); False for a zero or non-finite current length.

@@ -52,7 +52,7 @@ def so3_exp_kernel(theta, out):
         _exp_so3(theta[i, 0], theta[i, 1], theta[i, 2], out[i])
 
 
-@numba.njit(inline="always", **_OPTS)
+@numba.njit(**_OPTS)
 def _log_so3(M, out, row):
     """Rotation vector θ (|θ| ≤ π) of the rotation M (3 × 3) into out[row] (3,): the skew part for small and moderate
     angles (series below 1e-4 rad), the axis from the symmetric part beyond 2π/3 (the skew part vanishes at π)."""
@@ -136,7 +136,7 @@ def _cof_det(X, C):
     return X[0, 0] * C[0, 0] + X[0, 1] * C[0, 1] + X[0, 2] * C[0, 2]
 
 
-@numba.njit(inline="always", **_OPTS)
+@numba.njit(**_OPTS)
 def _polar_rotation(F, cofF, detF, X, C, R):
     """Rotation R (3, 3) of the polar decomposition F = R S (``elements.tet``, Higham 1986): Newton
     X ← ½(γX + γ⁻¹X⁻ᵀ) from X = F with the determinant scaling γ = det^(−1/3) in the first step; every later
