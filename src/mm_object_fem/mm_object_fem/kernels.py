@@ -215,6 +215,48 @@ def beam_deformations_kernel(x, R, seg, y0, frames0, lengths0, p):
 
 
 @numba.njit(**_OPTS)
+def _matvec(A, x, out):
+    """out = A x (dense, small)."""
+    for r in range(A.shape[0]):
+        acc = 0.0
+        for k in range(A.shape[1]):
+            acc += A[r, k] * x[k]
+        out[r] = acc
+
+
+@numba.njit(**_OPTS)
+def _matvec_t(A, x, out):
+    """out = Aᵀ x (dense, small)."""
+    for c in range(A.shape[1]):
+        acc = 0.0
+        for k in range(A.shape[0]):
+            acc += A[k, c] * x[k]
+        out[c] = acc
+
+
+@numba.njit(**_OPTS)
+def _matmul(A, B, out):
+    """out = A B (dense, small)."""
+    for r in range(A.shape[0]):
+        for c in range(B.shape[1]):
+            acc = 0.0
+            for k in range(A.shape[1]):
+                acc += A[r, k] * B[k, c]
+            out[r, c] = acc
+
+
+@numba.njit(**_OPTS)
+def _matmul_tn(A, B, out):
+    """out = Aᵀ B (dense, small)."""
+    for r in range(A.shape[1]):
+        for c in range(B.shape[1]):
+            acc = 0.0
+            for k in range(A.shape[0]):
+                acc += A[k, r] * B[k, c]
+            out[r, c] = acc
+
+
+@numba.njit(**_OPTS)
 def _cross_cols(a, A, out):
     """out (3, k) = a × each column of A (3, k)."""
     for c in range(A.shape[1]):
@@ -270,19 +312,12 @@ def _beam_geometric_tangent(V, M3, SC, B, Om, fl, K):
         for i in range(3):
             for j in range(3):
                 Kh[o + i, o + j] = H[i, 0] * Ji[0, j] + H[i, 1] * Ji[1, j] + H[i, 2] * Ji[2, j]
-    KhB = np.zeros((7, 12))
-    for i in range(1, 7):
-        for c in range(12):
-            acc = 0.0
-            for k in range(1, 7):
-                acc += Kh[i, k] * B[k, c]
-            KhB[i, c] = acc
+    KhB, BKB = np.empty((7, 12)), np.empty((12, 12))
+    _matmul(Kh, B, KhB)                          # Kh's row and column 0 are zero
+    _matmul_tn(B, KhB, BKB)
     for r in range(12):
         for c in range(12):
-            acc = 0.0
-            for k in range(1, 7):
-                acc += B[k, r] * KhB[k, c]
-            K[r, c] += acc
+            K[r, c] += BKB[r, c]
     # K_m
     il = 1.0 / l
     Aw = np.empty((3, 12))
@@ -389,36 +424,18 @@ def beam_forces_kernel(x, R, v, w, seg, y0, frames0, lengths0, K7, m_e, rot_diag
             return e + 1
         ia, ib = seg[e, 0], seg[e, 1]
         K7e = K7[e]
-        for i in range(7):
-            acc = 0.0
-            for j in range(7):
-                acc += K7e[i, j] * p[j]
-            fl[i] = acc
-        for c in range(12):
-            acc = 0.0
-            for i in range(7):
-                acc += Bl[i, c] * fl[i]
-            fe[c] = acc
+        _matvec(K7e, p, fl)
+        _matvec_t(Bl, fl, fe)
         for i in range(3):
             vg[i], vg[3 + i], vg[6 + i], vg[9 + i] = v[ia, i], w[ia, i], v[ib, i], w[ib, i]
         for c in range(12):
             y[c] = 0.0
         if beta != 0.0:                           # β B_lᵀ K_l (B_l v_e)
+            _matvec(Bl, vg, bv)
+            _matvec(K7e, bv, kbv)
             for i in range(7):
-                acc = 0.0
-                for c in range(12):
-                    acc += Bl[i, c] * vg[c]
-                bv[i] = acc
-            for i in range(7):
-                acc = 0.0
-                for j in range(7):
-                    acc += K7e[i, j] * bv[j]
-                kbv[i] = beta * acc
-            for c in range(12):
-                acc = 0.0
-                for i in range(7):
-                    acc += Bl[i, c] * kbv[i]
-                y[c] = acc
+                kbv[i] *= beta
+            _matvec_t(Bl, kbv, y)
         me = m_e[e]
         if alpha != 0.0 or level > 0:
             Rr = M3[0]
@@ -487,19 +504,11 @@ def beam_forces_kernel(x, R, v, w, seg, y0, frames0, lengths0, K7, m_e, rot_diag
         if level == 0:
             continue
         # tangents: K_l B_l, material part B_lᵀ K_l B_l
-        for i in range(7):
-            for c in range(12):
-                acc = 0.0
-                for j in range(7):
-                    acc += K7e[i, j] * Bl[j, c]
-                KB[i, c] = acc
+        _matmul(K7e, Bl, KB)
+        _matmul_tn(Bl, KB, Ke)
         for r in range(12):
             for c in range(12):
-                acc = 0.0
-                for i in range(7):
-                    acc += Bl[i, r] * KB[i, c]
-                Ke[r, c] = acc
-                Ce[r, c] = beta * acc
+                Ce[r, c] = beta * Ke[r, c]
         if level == 2:
             _beam_geometric_tangent(V, M3, SC, B, Om, fl, Ke)
         if alpha != 0.0:                          # α Pᵀ M_e P, P = I − Π
@@ -520,18 +529,11 @@ def beam_forces_kernel(x, R, v, w, seg, y0, frames0, lengths0, K7, m_e, rot_diag
             for r in range(12):
                 for c in range(12):
                     P[r, c] = (1.0 if r == c else 0.0) - Pi[r, c]
+            _matmul(Me, P, MP)
+            _matmul_tn(P, MP, Pi)                 # Pᵀ M_e P (Π no longer needed)
             for r in range(12):
                 for c in range(12):
-                    acc = 0.0
-                    for k in range(12):
-                        acc += Me[r, k] * P[k, c]
-                    MP[r, c] = acc
-            for r in range(12):
-                for c in range(12):
-                    acc = 0.0
-                    for k in range(12):
-                        acc += P[k, r] * MP[k, c]
-                    Ce[r, c] += alpha * acc
+                    Ce[r, c] += alpha * Pi[r, c]
         sc = scatter[e]
         for r in range(12):
             for c in range(12):
