@@ -14,6 +14,7 @@ key), 3 a lock-step input did not arrive within ``step_timeout``, 130 interrupte
 from __future__ import annotations
 
 import array
+import os
 import random
 import sys
 import time
@@ -244,13 +245,25 @@ def linger(lock: "Lockstep", publishers: list, timeout: float = 10.0) -> None:
     lock-step's executor down and destroy the node.  The executor goes first: a ``spin_once`` that returned
     while more callbacks were ready leaves rclpy's wait generator suspended with the entities' handles in use,
     and ``destroy_node`` would then wait for them forever (seen: object_sim spinning in destroy_node after its
-    last step); shutting the executor down drops that generator and releases them."""
+    last step); shutting the executor down drops that generator and releases them.  ``destroy_node`` still loops
+    forever when a handle stays in use (seen once more, robot_sim after its last step): it runs in a thread, and if
+    it has not returned after ``timeout`` the node logs it and the process exits (its results are written)."""
+    import threading
+
     from rclpy.duration import Duration
 
     for p in publishers:
         p.pub.wait_for_all_acked(Duration(seconds=timeout))
     lock.executor.shutdown(timeout_sec=timeout)
-    lock.node.destroy_node()
+    destroy = threading.Thread(target=lock.node.destroy_node, daemon=True)
+    destroy.start()
+    destroy.join(timeout)
+    if destroy.is_alive():
+        lock.node.get_logger().warning(f"destroy_node did not return in {timeout:g} s (an entity still in use): "
+                                       "exiting without it")
+        sys.stdout.flush()
+        sys.stderr.flush()
+        os._exit(0)
 
 
 def run_node(main: Callable[[list[str] | None], None]) -> Callable[[], None]:
