@@ -25,8 +25,6 @@ def test_pattern_assembles_like_a_coo_sum_and_gathers_submatrices():
     assert np.array_equal(A.indices, np.concatenate([np.sort(A.indices[A.indptr[i]:A.indptr[i + 1]])
                                                      for i in range(ndof)]))
     np.testing.assert_allclose(A.toarray(), ref, rtol=0, atol=1e-12)
-    fe = rng.normal(size=(E, k))
-    np.testing.assert_allclose(pat.assemble_vector(fe), np.bincount(dofs.ravel(), fe.ravel(), ndof), atol=1e-12)
     # positions of pattern entries, −1 outside it; data_of inverts csr
     np.testing.assert_array_equal(pat.positions(rows[:50], cols[:50]) >= 0, True)
     outside = np.argwhere(ref == 0.0)

@@ -45,11 +45,6 @@ class Pattern:
         return np.bincount(self.scatter.ravel(), weights=np.ascontiguousarray(blocks, dtype=float).ravel(),
                            minlength=self.nnz)
 
-    def assemble_vector(self, fe: np.ndarray) -> np.ndarray:
-        """(ndof,) Σ_e fe[e] (E, k) placed at the element DOFs."""
-        return np.bincount(self.dofs.ravel(), weights=np.ascontiguousarray(fe, dtype=float).ravel(),
-                           minlength=self.ndof)
-
     def positions(self, rows: np.ndarray, cols: np.ndarray) -> np.ndarray:
         """Data positions (n,) of entries (rows[i], cols[i]), −1 where the pattern has no such entry."""
         key = np.asarray(rows, np.int64) * self.ndof + np.asarray(cols, np.int64)
