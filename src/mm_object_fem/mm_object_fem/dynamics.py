@@ -166,8 +166,7 @@ class GeneralizedAlpha:
         self.d = d
         n, nd = obj.n_nodes, obj.ndof
         self.grasped = tuple(grasped)
-        self._grasp_dof_sets = [grasp_dofs(obj, g) for g in self.grasped]
-        fixed = np.concatenate(self._grasp_dof_sets) if grasped else np.zeros(0, int)
+        fixed = np.concatenate([grasp_dofs(obj, g) for g in self.grasped]) if grasped else np.zeros(0, int)
         self.fixed = np.sort(fixed).astype(np.int64)
         self.free = np.setdiff1d(np.arange(nd), self.fixed).astype(np.int64)
         self._fixed_order = np.argsort(fixed, kind="stable")       # grasp-order DOFs → sorted ``fixed``
@@ -182,9 +181,7 @@ class GeneralizedAlpha:
         self.f_gravity = obj.gravity_force(gravity)
         self._gravity_scale = float(np.abs(self.f_gravity).max())
         self.M = obj.M.tocsr()
-        self.tdofs = obj.translation_dofs().ravel()
         self.rdofs = (np.arange(n)[:, None] * d + 3 + np.arange(3)[None, :]).ravel() if d == 6 else None
-        self._M_tt = self.M[self.tdofs][:, self.tdofs].tocsr()
         # the group's pattern: M, K, C and the Newton matrix share it
         pat = obj.group.pattern
         self.pattern = pat
@@ -205,6 +202,7 @@ class GeneralizedAlpha:
         if abs(M_lin - sp.kron(m_node, sp.diags([1.0, 1.0, 1.0] + [0.0] * (d - 3)), format="csr")).max() > \
                 1e-12 * abs(m_node).max():
             raise ValueError(f"{obj.spec.name}: the translational mass matrix is not m ⊗ I3")
+        self._m_node_csr = m_node
         self._m_node = (m_node.indptr.astype(np.int32), m_node.indices.astype(np.int32), m_node.data)
         tperm = pat.positions(cols, rows)                          # data position of the transposed entry
         ptr, ind, src = pat.submatrix(self.free, self.free)
@@ -278,7 +276,7 @@ class GeneralizedAlpha:
 
     def _factorize(self, s: ObjectState, K: np.ndarray, C: np.ndarray, f: _Frames) -> None:
         """LU of the Newton matrix (1−α_m)M(+J_w) + (1−α_f)(γhC + βh²K) on the free DOFs (pattern data K, C) at
-        state s with grasp frames f, and with grasps the Schur complement of :meth:`grasp_schur` there.  The grasp
+        state s with grasp frames f (where :meth:`grasp_schur` builds the Schur complement, on first use).  The grasp
         frames' orientations are kept: later solves use the factorization co-rotated with the object
         (:meth:`_co_rotation`)."""
         h = self.dt
@@ -297,7 +295,8 @@ class GeneralizedAlpha:
         for B in self._KC_fixed:
             B.indptr, B.indices = B.indptr.astype(np.int32), B.indices.astype(np.int32)
         self._Rg_fact = f.Rg.copy()
-        self._schur = self._build_schur(s.x, f.P) if self.grasped else None
+        self._fact_state = (s.x.copy(), f.P.copy())   # the Schur complement is built there, on first use
+        self._schur = None
         self.factorizations += 1
 
     def _grasp_map(self, x: np.ndarray, P: np.ndarray) -> np.ndarray:
@@ -324,7 +323,7 @@ class GeneralizedAlpha:
         Q = self._co_rotation(f.Rg)
         m = len(self.grasped)
         Q6, Qn = np.kron(np.eye(2 * m), Q), np.kron(np.eye(self.free.size // 3), Q)
-        S, X = self._schur[0], self._schur[1]
+        S, X = self._grasp_schur_f()[:2]
         return Q6 @ S @ Q6.T, Qn @ X @ Q6.T
 
     def _co_rotation(self, Rg: np.ndarray) -> np.ndarray:
@@ -336,8 +335,14 @@ class GeneralizedAlpha:
             return _EYE3
         return chordal_mean_rotation_kernel(Rg, self._Rg_fact)
 
+    def _grasp_schur_f(self) -> tuple[np.ndarray, ...]:
+        """(S_obj, X, T, T3 = (A_Gf T)ᵀ) of the current factorization, in its frame (at the state it was taken)."""
+        if self._schur is None:
+            self._schur = self._build_schur(*self._fact_state)
+        return self._schur
+
     def _build_schur(self, x: np.ndarray, P: np.ndarray) -> tuple[np.ndarray, ...]:
-        """(S_obj, X, T, T3 = (A_Gf T)ᵀ… ) of the current factorization at node positions x, grasp points P."""
+        """(S_obj, X, T, T3 = (A_Gf T)ᵀ) of the current factorization at node positions x, grasp points P."""
         T = self._grasp_map(x, P)
         X = np.ascontiguousarray(self._lu.solve(np.asarray(self._block("fG", self._A_att) @ T)))
         AGf = self._block("Gf", self._A)
@@ -453,7 +458,7 @@ class GeneralizedAlpha:
             if attached is None:
                 newton_update_kernel(y, free, Q, _NO_S, _NO_LAMBDA, _NO_S, _NO_S, rg, a_vec, a_g, *f0_args)
             else:
-                S_obj, X, _, T3 = self._schur
+                S_obj, X, _, T3 = self._grasp_schur_f()
                 newton_update_kernel(y, free, Q, S_obj, Lam, T3, X, rg, a_vec, a_g, *f0_args)
         else:
             raise FloatingPointError(f"generalized-α Newton did not converge in {self.max_iter} iterations "
@@ -535,7 +540,7 @@ class GeneralizedAlpha:
 
     # ---------------------------------------------------------------- diagnostics
     def kinetic_energy(self, s: ObjectState) -> float:
-        ke = 0.5 * s.v.ravel() @ (self._M_tt @ s.v.ravel())
+        ke = 0.5 * float(np.sum(s.v * (self._m_node_csr @ s.v)))
         if self.d == 6:
             Jw = np.einsum("nij,njk,nlk->nil", s.R, self.J_body, s.R)
             ke += 0.5 * np.einsum("ni,nij,nj->", s.w, Jw, s.w)
@@ -543,7 +548,7 @@ class GeneralizedAlpha:
 
     def momentum(self, s: ObjectState, about: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray]:
         """Linear [kg m/s] and angular momentum [kg m²/s] about ``about`` (default origin)."""
-        pv = (self._M_tt @ s.v.ravel()).reshape(-1, 3)  # nodal momenta (consistent mass: exact for linear fields)
+        pv = self._m_node_csr @ s.v  # nodal momenta (consistent mass: exact for linear fields)
         o = np.zeros(3) if about is None else about
         L = np.cross(s.x - o, pv).sum(axis=0)
         if self.d == 6:
