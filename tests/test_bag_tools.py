@@ -302,23 +302,26 @@ got = {"/mm1/odom": [], "/object/pose": []}
 for topic, cls in (("/mm1/odom", Odometry), ("/object/pose", PoseStamped)):
     node.create_subscription(cls, topic, lambda m, topic=topic: got[topic].append(
         m.header.stamp.sec + 1e-9 * m.header.stamp.nanosec), LOCKSTEP_QOS)
+print("ready", flush=True)
 end = time.monotonic() + float(sys.argv[1])
 while time.monotonic() < end:
     rclpy.spin_once(node, timeout_sec=0.05)
 print(len(got["/mm1/odom"]), len(got["/object/pose"]), min(got["/mm1/odom"], default=-1))
 ''')
-    sub = subprocess.Popen([sys.executable, str(script), "14"], stdout=subprocess.PIPE, text=True)
-    time.sleep(3.0)
+    # the counter says when its subscriptions exist (a fixed sleep was too short on a loaded machine); --wait
+    # then gives discovery its time
+    sub = subprocess.Popen([sys.executable, str(script), "16"], stdout=subprocess.PIPE, text=True)
+    assert sub.stdout.readline().strip() == "ready"
     play = subprocess.run([MM, "bag", "play", str(bag), "--topics", "/mm1/odom", "--start-offset", "0.3",
-                           "--wait", "2"], capture_output=True, text=True, timeout=60)
+                           "--wait", "3"], capture_output=True, text=True, timeout=60)
     assert play.returncode == 0, play.stderr
     n_odom, n_pose, first = sub.communicate(timeout=60)[0].split()
     assert int(n_odom) == 31 and int(n_pose) == 0 and float(first) == pytest.approx(0.3)
-    sub = subprocess.Popen([sys.executable, str(script), "12"], stdout=subprocess.PIPE, text=True)
-    time.sleep(3.0)
-    loop = subprocess.Popen([MM, "bag", "play", str(bag), "--loop", "--rate", "2", "--wait", "2"],
+    sub = subprocess.Popen([sys.executable, str(script), "14"], stdout=subprocess.PIPE, text=True)
+    assert sub.stdout.readline().strip() == "ready"
+    loop = subprocess.Popen([MM, "bag", "play", str(bag), "--loop", "--rate", "2", "--wait", "3"],
                             stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
-    time.sleep(6.0)   # 2 s to match, then 0.3 s per pass
+    time.sleep(7.0)   # 3 s to match, then 0.3 s per pass
     loop.send_signal(signal.SIGINT)
     out, err = loop.communicate(timeout=30)
     assert loop.returncode == 0 and "full passes, interrupted" in out, out + err
