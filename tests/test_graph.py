@@ -220,8 +220,10 @@ def test_colcon_builds_the_ros2_run_executables(tmp_path):
     pfile = tmp_path / "p.yaml"
     pfile.write_text(yaml.safe_dump({"/mm1/robot_sim": {"ros__parameters": {"scenario": str(BEAM), "robot": "mm9"}}}))
     env = {k: v for k, v in os.environ.items() if k != "PYTHONPATH"}
+    # the installed copy's sources have other paths than the venv's: its first start compiles the numba kernels
+    # (≈ 30 s on a quiet machine, minutes on a loaded one)
     run = subprocess.run(["bash", "-c", f"source {ws}/install/setup.bash && {lib}/robot_sim --ros-args --params-file "
-                          f"{pfile} -r __ns:=/mm1"], capture_output=True, text=True, timeout=120, env=env, cwd=tmp_path)
+                          f"{pfile} -r __ns:=/mm1"], capture_output=True, text=True, timeout=360, env=env, cwd=tmp_path)
     assert run.returncode == 2 and "'mm9' is not a robot" in run.stderr, run.stderr
     import_check = subprocess.run(["bash", "-c", f"source {ws}/install/setup.bash && {sys.executable} -c "
                                    "'import mm_sim; print(mm_sim.__file__)'"], capture_output=True, text=True, env=env,
