@@ -1,5 +1,5 @@
 """A distributed run: the robot nodes in one Linux network namespace, the object simulator,
-controller and stability monitor in another, joined by a veth pair with private addresses; discovery through
+controller and stability monitor in another — each host's share started by its own ``mm launch --nodes``, joined by a veth pair with private addresses; discovery through
 ROS_STATIC_PEERS, UDPv4 only (no shared memory).  The states equal the single-host in-process run."""
 
 from __future__ import annotations
@@ -54,23 +54,30 @@ def two_hosts():
 
 
 def test_distributed_run_equals_the_single_host_run(two_hosts, tmp_path):
-    from mm_sim.launch import launch
+    """Two ``mm launch --nodes`` commands, one per host, as the README shows them: each computes the start-up
+    itself; the host running the object prints the run summary; the states equal the in-process run's."""
+    import sys
+    from pathlib import Path
+
     from mm_sim.scenario import load_scenario
     from mm_sim.team_runner import run_team
 
     (a, ip_a), (b, ip_b) = two_hosts
-    where = {"/mm1/robot_sim": a, "/mm2/robot_sim": a, "/object_sim": b, "/controller": b, "/stability_monitor": b}
-    peer = {a: ip_b, b: ip_a}
-    common = {"FASTDDS_BUILTIN_TRANSPORTS": "UDPv4", "ROS_AUTOMATIC_DISCOVERY_RANGE": "LOCALHOST",
-              "ROS_DOMAIN_ID": os.environ.get("ROS_DOMAIN_ID", "0")}
-    res = launch(BEAM, DURATION, run_dir=tmp_path / "run", quiet=True,
-                 node_wrap={n: ["ip", "netns", "exec", ns] for n, ns in where.items()},
-                 node_env={n: {**common, "ROS_STATIC_PEERS": peer[ns]} for n, ns in where.items()})
-    logs = "".join(p.read_text()[-1500:] for p in (tmp_path / "run" / "logs").iterdir())
-    assert res.code == 0, logs
+    mm = str(Path(sys.executable).parent / "mm")
+    env = {**os.environ, "FASTDDS_BUILTIN_TRANSPORTS": "UDPv4", "ROS_AUTOMATIC_DISCOVERY_RANGE": "LOCALHOST"}
+    hosts = [(a, ip_b, "mm1,mm2", tmp_path / "runA"), (b, ip_a, "object,controller,monitor", tmp_path / "runB")]
+    procs = [subprocess.Popen(["ip", "netns", "exec", ns, mm, "launch", str(BEAM), "--duration", str(DURATION),
+                               "--nodes", nodes, "--run-dir", str(run)], stdout=subprocess.PIPE,
+                              stderr=subprocess.STDOUT, text=True, env={**env, "ROS_STATIC_PEERS": peer})
+             for ns, peer, nodes, run in hosts]
+    outs = [p.communicate(timeout=600)[0] for p in procs]
+    logs = "".join(p.read_text()[-1500:] for _, _, _, run in hosts for p in (run / "logs").iterdir())
+    assert [p.returncode for p in procs] == [0, 0], "\n".join(outs) + logs
+    assert "the host running object prints the run summary" in outs[0]
+    assert "through the node graph" in outs[1] and "mm2 stability minima" in outs[1], outs[1]
     ref = run_team(load_scenario(BEAM), duration=DURATION)
     for r in ref.team.robots:
-        g = np.load(tmp_path / "run" / f"{r.name}.npz")
+        g = np.load(tmp_path / "runA" / f"{r.name}.npz")
         assert np.array_equal(g["q"], r.q) and np.array_equal(g["eta"], r.eta) and np.array_equal(g["u"], r.u)
-    o = np.load(tmp_path / "run" / "object.npz")
+    o = np.load(tmp_path / "runB" / "object.npz")
     assert np.array_equal(o["x"], ref.team.object.state.x) and np.array_equal(o["R"], ref.team.object.state.R)

@@ -108,8 +108,9 @@ def test_graph_recording_is_a_rosbag2_bag(graph_run):
 
 
 def test_graph_repeats_identically_under_load_and_delays(graph_run, tmp_path):
-    """A second graph run equals the first; so does a third with a CPU-burning process beside it and random
-    delays (up to 3 ms) in the callbacks of one robot and of the object simulator."""
+    """A second graph run equals the first; so does a third with a CPU-burning process beside it, random
+    delays (up to 3 ms) in the callbacks of one robot and of the object simulator, and that robot building the
+    start-up itself instead of loading the launcher's."""
     from mm_sim.launch import launch
 
     base, _ = graph_run
@@ -118,15 +119,43 @@ def test_graph_repeats_identically_under_load_and_delays(graph_run, tmp_path):
     assert again.code == 0
     _identical(first, _states(tmp_path / "again", ["mm1", "mm2"]))
     burner = subprocess.Popen([sys.executable, "-c", "while True: pass"])
-    try:
+    try:   # mm1 builds its start-up itself, as a node started by hand with only the scenario does
         noisy = launch(BEAM, DURATION, run_dir=tmp_path / "noisy", quiet=True,
-                       node_params={"/mm1/robot_sim": {"callback_delay_max": 0.003},
+                       node_params={"/mm1/robot_sim": {"callback_delay_max": 0.003, "startup": ""},
                                     "/object_sim": {"callback_delay_max": 0.003}})
     finally:
         burner.kill()
         burner.wait()
     assert noisy.code == 0
     _identical(first, _states(tmp_path / "noisy", ["mm1", "mm2"]))
+
+
+def test_split_launch_equals_the_graph(graph_run, tmp_path):
+    """The graph split over two ``mm launch --nodes`` commands (as on two hosts; here one): each builds its own
+    start-up, the states equal the single launch's bit for bit, the object's launcher prints the summary."""
+    base, _ = graph_run
+    shares = [("mm1,mm2", tmp_path / "robots"), ("object,controller,monitor", tmp_path / "rest")]
+    procs = [subprocess.Popen([str(BIN / "mm"), "launch", str(BEAM), "--duration", str(DURATION), "--nodes", nodes,
+                               "--run-dir", str(run)], stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+             for nodes, run in shares]
+    outs = [p.communicate(timeout=600)[0] for p in procs]
+    assert [p.returncode for p in procs] == [0, 0], outs
+    assert "2 nodes (/mm1/robot_sim, /mm2/robot_sim)" in outs[0] and "through the node graph" not in outs[0]
+    assert "the host running object prints the run summary" in outs[0]
+    assert "through the node graph" in outs[1] and "mm1 stability minima" in outs[1], outs[1]
+    first = _states(base / "run", ["mm1", "mm2"])
+    split = {**{n: dict(np.load(tmp_path / "robots" / f"{n}.npz")) for n in ("mm1", "mm2")},
+             "object": dict(np.load(tmp_path / "rest" / "object.npz"))}
+    _identical(first, split)
+
+
+@pytest.mark.parametrize("nodes,message", [("mm9", "--nodes: mm9: no such node (nodes: mm1, mm2, object, "
+                                                    "controller, monitor, recorder)"),
+                                           ("recorder", "--nodes: recorder: the recorder runs only with --record DIR")])
+def test_bad_node_selection_is_one_line(tmp_path, nodes, message):
+    res = subprocess.run([str(BIN / "mm"), "launch", str(BEAM), "--nodes", nodes, "--run-dir", str(tmp_path)],
+                         capture_output=True, text=True, timeout=120)
+    assert res.returncode == 2 and res.stderr.strip() == f"mm: error: {message}", res.stderr
 
 
 def _node(exe: str, params: dict, tmp_path: Path, ns: str = "/mm1", name: str = "robot_sim", timeout=120):

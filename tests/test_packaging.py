@@ -36,7 +36,7 @@ def imports(pkg: str) -> set[str]:
             elif isinstance(node, ast.ImportFrom) and node.level == 0:
                 mods.add(node.module.split(".")[0])
     if pkg == "mm_sim":
-        from mm_sim.team_runner import topic_types
+        from mm_sim.topics import topic_types
 
         mods |= {t.split("/")[0] for _, t in topic_types(["mm1"], controller=True)}
     return {m for m in mods if m not in sys.stdlib_module_names and m != pkg}

@@ -68,15 +68,16 @@ def test_a_node_below_the_ground_is_refused():
     """The same check on a real static start moved 1 m down: the lowest node is named with its depth."""
     from mm_dynamics.errors import ConfigError
     from mm_sim.scenario import load_scenario
-    from mm_sim.team.assembly import check_static_start, static_start
+    from mm_sim.team.startup import build_object_model, build_startup, check_static_start
 
     sc = load_scenario(BEAM)
-    st = static_start(sc)
-    check_static_start(sc, st.obj, st.s0, st.G0)          # the shipped start passes
+    st, obj = build_startup(sc), build_object_model(sc)
+    G0 = {r.grasp: r.G0 for r in st.robots}
+    check_static_start(sc, obj, st.s0, G0)          # the shipped start passes
     st.s0.x = st.s0.x - [0.0, 0.0, 0.95]
-    st.obj.nodes0 = st.obj.nodes0 - [0.0, 0.0, 0.95]      # same shape, lower: only the ground check fails
+    obj.nodes0 = obj.nodes0 - [0.0, 0.0, 0.95]      # same shape, lower: only the ground check fails
     with pytest.raises(ConfigError, match=r"object.pose: node \d+ of polymer_beam.yaml is 0.05\d* m below the ground"):
-        check_static_start(sc, st.obj, st.s0, st.G0)
+        check_static_start(sc, obj, st.s0, G0)
 
 
 def test_duration_comes_from_the_task_and_a_shorter_one_is_refused(tmp_path):
@@ -238,6 +239,6 @@ def test_object_poses_are_world_poses():
     yaw = math.degrees(math.atan2(R0[1, 0], R0[0, 0]))
     assert yaw == pytest.approx(90.0, abs=1e-3) and abs(R0[2, 2] - 1.0) < 1e-6
     assert np.linalg.norm(p0 - [0.8, 0.0, 0.9]) < 1e-3
-    from mm_sim.team_runner import desired_object_pose
+    from mm_sim.team.observe import desired_object_pose
     pd, Rd = desired_object_pose(res.scenario, res.team.task, p0, R0, 0.0)
     assert np.abs(Rd - R0).max() < 1e-4 and res.tracking_error[0][1] < 1e-4

@@ -152,3 +152,8 @@ def test_a_restarted_controller_resumes_the_carry(tmp_path):
     assert moved > 0.3, moved          # the carry went on after the resume
     a = _analyse(bag, 0.0, 1.0)
     assert min(a["margin"]) >= 0.0 and max(a["util"]) <= 1.0
+    # one N_min: the resumed controller's (it wrote controller.json) is the start-up's, as is the monitor's
+    startup = {r["name"]: r["n_min_N"] for r in json.loads((run / "startup.json").read_text())["robots"]}
+    assert json.loads((run / "controller.json").read_text())["n_min_N"] == startup
+    assert json.loads((run / "monitor.json").read_text())["n_min_N"] == startup
+    assert all(min(v) > 10.0 for v in startup.values())

@@ -22,7 +22,7 @@ def _held(name: str, pose=None):
     ga = GeneralizedAlpha(obj, 0.005, grasped=tuple(names))
     frames = {g: GraspMotion(obj.grasp_points[g], np.eye(3), *(np.zeros(3),) * 4) for g in names}
     s0, G0 = ga.static_state(frames)
-    S = StressSensitivity(obj, condensed_at_grasps(obj), names, s0.x, s0.R, np.concatenate([G0[g] for g in names]))
+    S = StressSensitivity.at_reference(obj, condensed_at_grasps(obj), names, s0.x, s0.R, np.concatenate([G0[g] for g in names]))
     return obj, ga, names, S
 
 

@@ -82,17 +82,27 @@ class StressSensitivity:
     tilt of the object (its weight turning in the reference axes) is covered by the same relief.  Valid well
     below the first grasps-clamped internal mode; the slaves' inertia beyond the Guyan shapes is neglected.
 
-    Parameters: obj (FEObject), cond (CondensedObject) and the grasp order ``names`` (the QP's), the reference
-    state (x, R) (e.g. the static start) and G_ref (6m,), the grasp wrenches on the object there.
+    Build it with :meth:`at_reference` (obj (FEObject), cond (CondensedObject) and the grasp order ``names``
+    (the QP's), the reference state (x, R) (e.g. the static start) and G_ref (6m,), the grasp wrenches on the
+    object there); the constructor takes what that computes — L (E, k, 6m), s_ref (E, k), G_ref — e.g. as
+    saved in a run's start-up.
     """
 
-    def __init__(self, obj: FEObject, cond, names: list[str], x: np.ndarray, R: np.ndarray | None,
-                 G_ref: np.ndarray) -> None:
+    def __init__(self, obj: FEObject, L: np.ndarray, s_ref: np.ndarray, G_ref: np.ndarray) -> None:
         self.obj = obj
         lim = obj.spec.limits.von_mises
         if lim is None:
             raise ValueError("the object has no von Mises limit")
         self.limit = float(lim)
+        self.L = np.asarray(L, float)
+        self.m = self.L.shape[-1] // 6
+        self.s_ref = np.asarray(s_ref, float)
+        self.G_ref = np.asarray(G_ref, float)
+
+    @classmethod
+    def at_reference(cls, obj: FEObject, cond, names: list[str], x: np.ndarray, R: np.ndarray | None,
+                     G_ref: np.ndarray) -> "StressSensitivity":
+        """The model about the reference state (x, R) with grasp wrenches G_ref (see the class docstring)."""
         m = len(names)
         order = np.concatenate([np.arange(6 * cond.names.index(g), 6 * cond.names.index(g) + 6) for g in names])
         M0, K0 = cond.M0[np.ix_(order, order)], cond.K0[np.ix_(order, order)]
@@ -120,10 +130,7 @@ class StressSensitivity:
                 Rs = None if d == 3 else np.einsum("nij,njk->nik", rotation_exp(sgn * eps * u[:, 3:]), R)
                 pm.append(group.stress_measures(xs, Rs))
             cols.append((pm[0] - pm[1]) / (2.0 * eps))
-        self.L = np.stack(cols, axis=-1)       # (E, k, 6m): ∂s/∂G, reference axes
-        self.m = m
-        self.s_ref = group.stress_measures(x, R)
-        self.G_ref = np.asarray(G_ref, float)
+        return cls(obj, np.stack(cols, axis=-1), group.stress_measures(x, R), G_ref)   # L: (E, k, 6m) ∂s/∂G
 
     def _to_reference(self, G: np.ndarray, R_o: np.ndarray) -> np.ndarray:
         """Grasp wrenches (6m,) from world axes to the reference axes (R_oᵀ on every 3-block)."""

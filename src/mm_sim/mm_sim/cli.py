@@ -1,8 +1,8 @@
 """The ``mm`` command.
 
 ``mm sim SCENARIO [--duration S] [--record DIR] [--plot DIR] [--coupling cosim|monolithic|bare] [--strict]``
-``mm launch SCENARIO [--duration S] [--record DIR] [--run-dir DIR] [--strict]`` (the node graph, separate
-processes); ``--strict``: exit status 1 if the run's health flagged anything (``mm_sim.health``)
+``mm launch SCENARIO [--duration S] [--record DIR] [--run-dir DIR] [--nodes A,B,…] [--strict]`` (the node
+graph, separate processes; ``--nodes``: only these, this host's share of a graph on several hosts); ``--strict``: exit status 1 if the run's health flagged anything (``mm_sim.health``)
 ``mm bag info DIR`` · ``mm bag recover DIR [--output OUT]`` · ``mm bag export DIR --topic T --csv F`` ·
 ``mm bag play DIR [--rate R] [--topics T …] [--loop] [--start-offset S]``
 ``mm topic list`` · ``mm topic echo T [--count N]`` · ``mm topic hz T [--window N] [--count K]``
@@ -67,7 +67,8 @@ def _cmd_launch(args: argparse.Namespace) -> int:
     record = args.record
     if args.plot is not None and record is None:   # figures come from a bag: record into the plot directory
         record = Path(args.plot) / "bag"
-    res = launch(args.scenario, args.duration or 0.0, record, args.run_dir)
+    only = [n.strip() for n in args.nodes.split(",") if n.strip()] if args.nodes is not None else None
+    res = launch(args.scenario, args.duration or 0.0, record, args.run_dir, only=only)
     if args.plot is not None and res.code in (0, 1) and res.lines:
         from .plots import plot_bag
 
@@ -172,6 +173,9 @@ def build_parser() -> argparse.ArgumentParser:
     lau.add_argument("--run-dir", type=Path, default=None,
                      help="params files, logs and result files (default: a new temporary directory)")
     lau.add_argument("--strict", action="store_true", help="exit 1 if the run's health flagged anything")
+    lau.add_argument("--nodes", default=None, metavar="A,B,…",
+                     help="start only these nodes (robot names, object, controller, monitor, recorder): this "
+                          "host's share of a graph on several hosts (default: all)")
     lau.add_argument("--plot", type=Path, default=None,
                      help="write the run's figures (PNG) here; records into DIR/bag unless --record is given")
     lau.set_defaults(func=_cmd_launch)

@@ -1,29 +1,11 @@
-"""The node graph's plan, without rclpy: which nodes run, their lock-step topics and layouts, step counts.
-
-Lock-step topics (std_msgs/Float64MultiArray, reliable keep-all, data[0] = macro step n):
-
-| topic                  | from → to                          | layout (float64)                                     |
-|------------------------|------------------------------------|------------------------------------------------------|
-| /mmK/sim_state         | robot_sim → controller, monitor    | exchange.RobotState: [n, q, η, η̇, u, W] at t_n       |
-| /mmK/effort_command    | controller → robot_sim             | [n, u] from t_n on                                   |
-| /mmK/exchange          | robot_sim → object_sim             | exchange.RobotExchange (67): [n, p, R, v, ω, a, α, Λ, F − μ − ν] |
-| /mmK/grasp_load        | object_sim → robot_sim             | exchange.GraspLoad (7): [n, f, m] over [t_n, t_n+1]  |
-
-/clock (rosgraph_msgs/Clock) comes from object_sim: t_{n+1} once step n is done.
-Per macro step n: robots publish sim_state (control steps only) → the controller answers effort_command →
-robots publish exchange → object_sim steps the FE object and answers grasp_load → robots integrate.
-"""
+"""The node graph's plan, without rclpy: which nodes run (and which of them on this host), step counts.
+The topics the nodes exchange are in ``mm_sim.topics``."""
 
 from __future__ import annotations
 
 from dataclasses import dataclass
 
 from .scenario import Scenario
-
-STATE_LABEL = "step,q,eta,eta_dot,u,wrench"
-EFFORT_LABEL = "step,u"
-EXCHANGE_LABEL = "step,p(3),R(9),v(3),w(3),a(3),alpha(3),Lambda(36),F-mu-nu(6)"
-LOAD_LABEL = "step,force(3),moment(3)"
 
 ROBOT_EXE, OBJECT_EXE, CONTROLLER_EXE, MONITOR_EXE, RECORDER_EXE = (
     "robot_sim", "object_sim", "controller", "stability_monitor", "recorder")
@@ -73,3 +55,26 @@ def graph_nodes(scenario: Scenario, record: bool) -> list[NodeSpec]:
         nodes.append(NodeSpec(CONTROLLER_EXE, "/", "controller", {}))
     nodes.append(NodeSpec(MONITOR_EXE, "/", "stability_monitor", {}))
     return nodes
+
+
+def node_key(spec: NodeSpec) -> str:
+    """The name ``mm launch --nodes`` selects a node by: the robot's name, object, controller, monitor, recorder."""
+    return {OBJECT_EXE: "object", CONTROLLER_EXE: "controller", MONITOR_EXE: "monitor",
+            RECORDER_EXE: "recorder"}.get(spec.exe) or spec.params["robot"]
+
+
+def select_nodes(nodes: list[NodeSpec], only: list[str], record: bool) -> list[NodeSpec]:
+    """The nodes named in ``only`` (``node_key``); ConfigError for a name that is not a node of the graph."""
+    from mm_dynamics.errors import ConfigError
+
+    keys = [node_key(n) for n in nodes]
+    if not record:
+        keys.append("recorder")   # named without --record: say what is missing, not "no such node"
+    for name in only:
+        if name == "recorder" and not record:
+            raise ConfigError("--nodes", name, "the recorder runs only with --record DIR")
+        if name not in keys:
+            raise ConfigError("--nodes", name, f"no such node (nodes: {', '.join(keys)})")
+    if not only:
+        raise ConfigError("--nodes", "<empty>", f"name at least one node (nodes: {', '.join(keys)})")
+    return [n for n in nodes if node_key(n) in only]

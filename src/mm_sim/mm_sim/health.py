@@ -1,6 +1,6 @@
 """Run health: what makes a team run physically wrong, flagged while it runs (no ROS).
 
-The start is checked before anything runs (``team.assembly.check_static_start``, scenario ``duration``).
+The start is checked before anything runs (``team.startup.check_static_start``, scenario ``duration``).
 During the run ``RunHealth`` watches
 
 - the object's utilization (grasp force / limit, von Mises / limit): above 1 is an ERROR;

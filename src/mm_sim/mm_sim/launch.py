@@ -34,7 +34,7 @@ import yaml
 
 from mm_dynamics.errors import ConfigError
 
-from .graph import NodeSpec, graph_nodes, steps
+from .graph import NodeSpec, graph_nodes, select_nodes, steps
 from .scenario import Scenario, load_scenario
 
 GRACE = 5.0  # s a node gets to exit after SIGINT
@@ -100,33 +100,42 @@ def _shm_clean() -> None:
 
 def launch(scenario_path: Path | str, duration: float = 0.0, record: Path | None = None,
            run_dir: Path | None = None, node_params: dict | None = None, quiet: bool = False,
-           node_wrap: dict | None = None, node_env: dict | None = None) -> LaunchResult:
+           node_wrap: dict | None = None, node_env: dict | None = None, only: list[str] | None = None) -> LaunchResult:
     """Run the graph of ``scenario_path``; ``node_params`` maps a node's fully qualified name to extra
     parameters (e.g. ``{"/mm1/robot_sim": {"callback_delay_max": 0.002}}``), ``node_wrap`` to a command
     prefix (e.g. ``["ip", "netns", "exec", "hostA"]`` to run it in another network namespace) and
-    ``node_env`` to extra environment variables (e.g. ``ROS_STATIC_PEERS``)."""
+    ``node_env`` to extra environment variables (e.g. ``ROS_STATIC_PEERS``); ``only``: start only these nodes
+    (``graph.select_nodes``: robot names, object, controller, monitor, recorder) — this host's share of a
+    graph spread over several hosts, each running its own ``mm launch``."""
+    launched = time.time()
     scenario_path = Path(scenario_path).resolve()
     sc = load_scenario(scenario_path)
     if sc.object is None:
         raise ConfigError(str(scenario_path), "object", "mm launch runs team scenarios (robots + an object)")
-    from .team.assembly import static_start
+    nodes = graph_nodes(sc, record is not None)
+    if only is not None:
+        nodes = select_nodes(nodes, only, record is not None)
+    from .team.startup import build_startup
 
-    static_start(sc)   # refuse a start no run should begin from before any node runs (exit 2, file and key)
+    # built once, before any node runs: a start no run should begin from is refused here (exit 2, file and key)
+    startup = build_startup(sc)
+    local_recorder = any(n.exe == "recorder" for n in nodes)
     if record is not None:
         record = Path(record).resolve()
-        if record.exists() and any(record.iterdir()):
+        if local_recorder and record.exists() and any(record.iterdir()):
             raise ConfigError(str(record), "--record", "directory exists and is not empty")
-        if record.exists():
+        if local_recorder and record.exists():
             record.rmdir()
     run_dir = Path(run_dir or tempfile.mkdtemp(prefix="mm_launch_")).resolve()
     (run_dir / "params").mkdir(parents=True, exist_ok=True)
     (run_dir / "logs").mkdir(exist_ok=True)
-    nodes = graph_nodes(sc, record is not None)
+    startup_file = startup.save(run_dir)
     extra = node_params or {}
     unknown = set(extra) - {n.fqn for n in nodes}
     if unknown:
         raise ConfigError("node_params", sorted(unknown)[0], f"no such node (nodes: {', '.join(n.fqn for n in nodes)})")
     common = {"duration": float(duration), "run_dir": str(run_dir), "recording": record is not None,
+              "startup": str(startup_file),
               "use_sim_time": True}   # the nodes' ROS clocks (logging, rclpy timers) follow /clock
     env = {**os.environ, "OPENBLAS_NUM_THREADS": "1", "OMP_NUM_THREADS": "1", "MKL_NUM_THREADS": "1"}  # see mm_sim
     procs: dict[str, subprocess.Popen] = {}
@@ -195,8 +204,13 @@ def launch(scenario_path: Path | str, duration: float = 0.0, record: Path | None
         for sig, handler in previous.items():
             signal.signal(sig, handler)
     wall = time.perf_counter() - start
+    has_object = any(n.exe == "object_sim" for n in nodes)
     complete = code == 0 or (code == 1 and lost and (run_dir / "object.json").exists())
-    lines = summary_lines(sc, run_dir, record, wall, duration) if complete else []
+    lines = []
+    if complete and has_object:
+        lines = summary_lines(sc, run_dir, record if local_recorder else None, wall, duration, launched)
+    elif complete:
+        lines = [f"mm launch: {', '.join(n.fqn for n in nodes)} done; the host running object prints the run summary"]
     for line in lines:
         say(line)
     mon = run_dir / "monitor.json"
@@ -204,20 +218,27 @@ def launch(scenario_path: Path | str, duration: float = 0.0, record: Path | None
     return LaunchResult(code, run_dir, lines, flagged)
 
 
-def summary_lines(sc: Scenario, run_dir: Path, record: Path | None, wall: float, duration: float) -> list[str]:
-    """Duration, real-time factor, minimum margins per robot, maximum utilization, bag — from the nodes'
-    result files."""
+def summary_lines(sc: Scenario, run_dir: Path, record: Path | None, wall: float, duration: float,
+                  launched: float | None = None) -> list[str]:
+    """Duration, real-time factor, start-up time, minimum margins per robot, maximum utilization, bag — from the
+    nodes' result files in ``run_dir`` (what ran on another host says so); ``launched``: epoch [s] of the launch."""
     obj = json.loads((run_dir / "object.json").read_text())
-    mon = json.loads((run_dir / "monitor.json").read_text())
+    mon_file = run_dir / "monitor.json"
+    mon = json.loads(mon_file.read_text()) if mon_file.exists() else None
     st = steps(sc, duration)
     sim = st.n * st.h
+    first = obj.get("first_step_unix_s")
+    up = f"; first step {first - launched:.1f} s after the launch" if launched is not None and first else ""
     lines = [f"scenario {sc.name} through the node graph: {sim:g} s simulated; stepping {obj['wall_time_s']:.2f} s "
-             f"wall (real-time factor {sim / max(obj['wall_time_s'], 1e-9):.2f}x), {wall:.1f} s with start-up",
+             f"wall (real-time factor {sim / max(obj['wall_time_s'], 1e-9):.2f}x), {wall:.1f} s with start-up{up}",
              f"  max object utilization {obj['utilization']:.3f}; tracking error max "
              f"{1e3 * obj['position_error_m']:.2f} mm, {np.degrees(obj['orientation_error_rad']):.3f} deg"]
-    for name, (n_min, alpha, zmp) in mon["min_margins"].items():
-        lines.append(f"  {name} stability minima: normal force {n_min:.1f} N, force-angle measure {alpha:.1f} N rad, "
-                     f"ZMP margin {zmp:.3f} m")
+    if mon is None:
+        lines.append("  stability monitor: on another host (margins, events and health in its run directory)")
+    else:
+        for name, (n_min, alpha, zmp) in mon["min_margins"].items():
+            lines.append(f"  {name} stability minima: normal force {n_min:.1f} N, force-angle measure {alpha:.1f} "
+                         f"N rad, ZMP margin {zmp:.3f} m")
     ctrl = run_dir / "controller.json"
     if ctrl.exists():
         bound = json.loads(ctrl.read_text())["bound"]
@@ -229,8 +250,9 @@ def summary_lines(sc: Scenario, run_dir: Path, record: Path | None, wall: float,
         if r.get("fault_step") is not None:
             lines.append(f"  {e.name}: controller lost at t={r['fault_step'] * st.h:.3f} s, braked to a stop "
                          f"({r['rejected_commands']} commands rejected)")
-    lines += [f"  event: {ev}" for ev in mon["events"]]
-    lines += mon["health"]["lines"]
+    if mon is not None:
+        lines += [f"  event: {ev}" for ev in mon["events"]]
+        lines += mon["health"]["lines"]
     if record is not None:
         lines.append(f"  bag: {record}")
     return lines

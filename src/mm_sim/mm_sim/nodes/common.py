@@ -53,6 +53,7 @@ COMMON = {
     "step_timeout": (float, 60.0),    # s of wall time to wait for a lock-step input before giving up
     "callback_delay_max": (float, 0.0),  # s: sleep a random time up to this in every callback (testing)
     "recording": (bool, False),       # wait for the recorder's subscriptions before the first step
+    "startup": (str, ""),             # the run's startup.json (mm launch writes it); "": build it from the scenario
 }
 BUILTIN = ("use_sim_time", "start_type_description_service")  # every rclpy node declares these
 _TYPES = {str: (Parameter.Type.STRING,), bool: (Parameter.Type.BOOL,),
@@ -61,24 +62,50 @@ _TYPE_NAMES = {str: "a string", bool: "true or false", float: "a number", int: "
 
 
 class NodeStart:
-    """What every simulating node starts with: the node, its checked parameters, the scenario, the team built
-    from it (every node builds the same team and uses its part: one description, the same numbers), the
-    step counts and the lock-step inboxes."""
+    """What every simulating node starts with: the node, its checked parameters, the scenario, the step counts
+    and the lock-step inboxes; :attr:`startup` the run's start-up (``mm_sim.team.startup``), loaded from the
+    ``startup`` parameter's file (``mm launch`` builds it once) or, without one, built here from the scenario."""
 
     def __init__(self, name: str, own: dict | None = None, args=None) -> None:
         from ..graph import steps
         from ..scenario import load_scenario
-        from ..team.assembly import build_team
 
         self.node = make_node(name, args)
         self.params = read_parameters(self.node, own or {})
         self.scenario = load_scenario(self.params["scenario"])
-        self.team = build_team(self.scenario)
+        if self.scenario.object is None:
+            raise ParameterError(f"{self.where}: parameter 'scenario': {self.scenario.source} has no object "
+                                 "(the graph runs team scenarios)")
         self.steps = steps(self.scenario, self.params["duration"])
         self.lock = Lockstep(self.node, self.params["step_timeout"], self.params["callback_delay_max"])
+        self.names = [e.name for e in self.scenario.robots]
+        self.carry = self.scenario.task.kind == "carry"
+        self._startup = None
         st = self.steps   # logged when the node first waits, i.e. after its own parameter checks passed
         self.lock.greeting = (f"started: scenario {self.scenario.name} ({self.scenario.source}), {st.n} macro "
                               f"steps of {st.h * 1e3:g} ms ({st.n * st.h:g} s of sim time)")
+
+    @property
+    def where(self) -> str:
+        return self.node.get_fully_qualified_name()
+
+    @property
+    def startup(self):
+        if self._startup is None:
+            from ..team.startup import startup_for
+
+            self._startup = startup_for(self.scenario, self.params["startup"])
+        return self._startup
+
+    def result(self, name: str, payload: dict, arrays: dict | None = None) -> None:
+        """Write the node's result file(s) ``<run_dir>/<name>.json`` (+ ``.npz``) when a run directory is set."""
+        import json
+
+        if self.params["run_dir"]:
+            out = Path(self.params["run_dir"])
+            if arrays is not None:
+                np.savez(out / f"{name}.npz", **arrays)
+            (out / f"{name}.json").write_text(json.dumps(payload))
 
 
 def make_node(name: str, args=None) -> Node:
@@ -167,31 +194,41 @@ class Lockstep:
                 raise StepTimeout(f"{self.node.get_fully_qualified_name()}: no {what} within {self.timeout:g} s")
             self.executor.spin_once(timeout_sec=0.05)
 
-    def spin_some(self) -> None:
-        self.executor.spin_once(timeout_sec=0.0)
+    def wait(self, ready: Callable[[], bool], timeout: float) -> None:
+        """Spin until ready() or ``timeout`` s of wall time passed (0: handle at most one ready callback)."""
+        deadline = time.monotonic() + timeout
+        while not ready():
+            remaining = deadline - time.monotonic()
+            self.executor.spin_once(timeout_sec=min(0.05, max(0.0, remaining)))
+            if remaining <= 0.0:
+                return
 
 
-def subscribe_states(lock: "Lockstep", robots) -> None:
+def subscribe_states(lock: "Lockstep", names: list[str]) -> None:
     """Subscribe to every robot's /mmK/sim_state (controller, stability monitor)."""
-    for r in robots:
-        lock.subscribe(f"/{r.name}/sim_state")
+    from ..topics import STATE, robot_topic
+
+    for name in names:
+        lock.subscribe(robot_topic(name, STATE))
 
 
-def take_states(lock: "Lockstep", robots, n: int) -> list:
-    """Every robot's RobotState of step n (waits for them)."""
+def take_states(lock: "Lockstep", robots: list, n: int) -> list:
+    """Every robot's RobotState of step n (waits for them); ``robots``: the start-up's (their layouts)."""
     from ..team.exchange import RobotState
+    from ..topics import STATE, robot_topic
 
-    return [RobotState.from_vector(lock.take(f"/{r.name}/sim_state", n), r.q.size, r.mm.n_eta, r.u.size)
-            for r in robots]
+    return [RobotState.from_vector(lock.take(robot_topic(r.name, STATE), n), **r.layout) for r in robots]
 
 
 class ArrayPublisher:
     """A lock-step Float64MultiArray publisher with a documented layout label."""
 
-    def __init__(self, node: Node, topic: str, label: str) -> None:
+    def __init__(self, node: Node, topic: str, label: str | None = None) -> None:
+        from ..topics import LABELS
+
         self.pub = node.create_publisher(Float64MultiArray, topic, LOCKSTEP_QOS)
         self.msg = Float64MultiArray()
-        self.label = label
+        self.label = label if label is not None else LABELS[topic.rsplit("/", 1)[1]]
 
     def publish(self, x: np.ndarray) -> None:
         msg = self.msg
@@ -229,6 +266,20 @@ def wait_for_subscribers(lock: Lockstep, publishers: list, counts: list[int]) ->
     lock.spin_until(ready, "subscribers on " + ", ".join(p.pub.topic_name for p, c in zip(publishers, counts)
                                                          if p.pub.get_subscription_count() < c))
     lock.node.get_logger().info("subscribers matched on " + ", ".join(p.pub.topic_name for p in publishers))
+
+
+def log_function(node: Node) -> Callable[[str, str], None]:
+    """(level, text) → the node's log at "info" | "warning" | "error" (for core classes that log); one call site
+    per level: rclpy refuses a call site whose severity changes between calls."""
+    def log(level: str, text: str) -> None:
+        logger = node.get_logger()
+        if level == "error":
+            logger.error(text)
+        elif level == "warning":
+            logger.warning(text)
+        else:
+            logger.info(text)
+    return log
 
 
 def percentiles(seconds) -> dict:

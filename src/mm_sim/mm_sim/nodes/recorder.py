@@ -16,7 +16,7 @@ from rclpy.executors import ExternalShutdownException
 
 from ..bag import BagWriter, message_fields
 from ..scenario import load_scenario, run_description
-from ..team_runner import topic_types
+from ..topics import CLOCK_TOPIC, CLOCK_TYPE, topic_types
 from .common import LOCKSTEP_QOS, ParameterError, make_node, message_class, read_parameters, run_node
 
 _STAMP = struct.Struct("<iI")
@@ -39,7 +39,7 @@ def main(args=None) -> None:
         except AssertionError:
             raise ParameterError(f"{where}: parameter 'topics': expected '/name:pkg/msg/Type,…', got {p['topics']!r}")
     else:
-        wanted = topic_types([e.name for e in sc.robots], sc.task.kind == "carry") + [("/clock", "rosgraph_msgs/msg/Clock")]
+        wanted = topic_types([e.name for e in sc.robots], sc.task.kind == "carry") + [(CLOCK_TOPIC, CLOCK_TYPE)]
     writer = BagWriter(p["output"], chunk_size=64 * 1024, flush_chunks=True, custom_data=run_description(sc))
     clock_ns = [0]
     stop = [False]
@@ -54,7 +54,7 @@ def main(args=None) -> None:
         cls = message_class(msg_type)
         stamped = _has_header(msg_type)
 
-        def cb(data: bytes, topic=topic, stamped=stamped, is_clock=(topic == "/clock")):
+        def cb(data: bytes, topic=topic, stamped=stamped, is_clock=(topic == CLOCK_TOPIC)):
             if is_clock or stamped:
                 sec, nsec = _STAMP.unpack_from(data, 4)
                 t = sec * 1_000_000_000 + nsec

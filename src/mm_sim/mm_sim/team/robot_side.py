@@ -126,3 +126,19 @@ class RobotSide:
     def energy(self) -> float:
         """Kinetic + gravitational potential energy [J]."""
         return kinetic_energy(self.mm, self.data) + potential_energy(self.mm, self.data)
+
+
+class RobotView:
+    """A robot known only from the states it reports (the graph's controller and stability monitor): its model
+    and the latest state, evaluated once (``data``, full level) for everything that reads it."""
+
+    def __init__(self, name: str, mm: MobileManipulator) -> None:
+        self.name, self.mm, self.data = name, mm, RobotData(mm)
+        self.eta_dot = np.zeros(mm.n_eta)
+        self.u = np.zeros(len(actuator_names(mm)))
+        self.load = np.zeros(6)
+
+    def set(self, s) -> None:
+        """Take a reported ``exchange.RobotState``."""
+        evaluate(self.mm, self.data, s.q, s.eta)
+        self.eta_dot, self.u, self.load = s.eta_dot, s.u, s.load
