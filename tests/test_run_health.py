@@ -33,7 +33,7 @@ def _refused(args: list[str]) -> str:
     res = subprocess.run([MM, *args], capture_output=True, text=True, timeout=300)
     lines = res.stderr.strip().splitlines()
     assert res.returncode == 2 and len(lines) == 1 and lines[0].startswith("mm: error: "), res.stdout + res.stderr
-    assert "mm launch:" not in res.stdout          # refused before any node started
+    assert "mm launch:" not in res.stdout          # refused before the run: its nodes (started while the start-up is built) stopped
     return lines[0]
 
 

@@ -115,10 +115,8 @@ def launch(scenario_path: Path | str, duration: float = 0.0, record: Path | None
     nodes = graph_nodes(sc, record is not None)
     if only is not None:
         nodes = select_nodes(nodes, only, record is not None)
-    from .team.startup import build_startup
+    from .team.startup import JSON_NAME, NPZ_NAME, build_startup
 
-    # built once, before any node runs: a start no run should begin from is refused here (exit 2, file and key)
-    startup = build_startup(sc)
     local_recorder = any(n.exe == "recorder" for n in nodes)
     if record is not None:
         record = Path(record).resolve()
@@ -129,13 +127,14 @@ def launch(scenario_path: Path | str, duration: float = 0.0, record: Path | None
     run_dir = Path(run_dir or tempfile.mkdtemp(prefix="mm_launch_")).resolve()
     (run_dir / "params").mkdir(parents=True, exist_ok=True)
     (run_dir / "logs").mkdir(exist_ok=True)
-    startup_file = startup.save(run_dir)
+    for name in (JSON_NAME, NPZ_NAME):   # a run directory used before: no node may load its old start-up
+        (run_dir / name).unlink(missing_ok=True)
     extra = node_params or {}
     unknown = set(extra) - {n.fqn for n in nodes}
     if unknown:
         raise ConfigError("node_params", sorted(unknown)[0], f"no such node (nodes: {', '.join(n.fqn for n in nodes)})")
     common = {"duration": float(duration), "run_dir": str(run_dir), "recording": record is not None,
-              "startup": str(startup_file),
+              "startup": str(run_dir / JSON_NAME),
               "use_sim_time": True}   # the nodes' ROS clocks (logging, rclpy timers) follow /clock
     env = {**os.environ, "OPENBLAS_NUM_THREADS": "1", "OMP_NUM_THREADS": "1", "MKL_NUM_THREADS": "1"}  # see mm_sim
     procs: dict[str, subprocess.Popen] = {}
@@ -166,6 +165,13 @@ def launch(scenario_path: Path | str, duration: float = 0.0, record: Path | None
                 procs[spec.fqn] = subprocess.Popen(cmd, stdout=fh, stderr=subprocess.STDOUT,
                                                    env={**env, **(node_env or {}).get(spec.fqn, {})},
                                                    preexec_fn=_die_with_launcher)
+        # the start-up, built once while the nodes import (they wait for it): a start no run should begin
+        # from is refused here (exit 2, file and key) and the nodes are stopped
+        try:
+            build_startup(sc).save(run_dir)
+        except BaseException:
+            _stop(procs)
+            raise
         say(f"mm launch: {len(nodes)} nodes ({', '.join(n.fqn for n in nodes)}); logs in {run_dir / 'logs'}")
         simulating = [n.fqn for n in nodes if n.exe != "recorder"]
         while True:

@@ -94,7 +94,7 @@ class NodeStart:
         if self._startup is None:
             from ..team.startup import startup_for
 
-            self._startup = startup_for(self.scenario, self.params["startup"])
+            self._startup = startup_for(self.scenario, self.params["startup"], self.params["step_timeout"])
         return self._startup
 
     def result(self, name: str, payload: dict, arrays: dict | None = None) -> None:
@@ -292,29 +292,29 @@ def percentiles(seconds) -> dict:
 
 
 def linger(lock: "Lockstep", publishers: list, timeout: float = 10.0) -> None:
-    """Before exiting: wait until every subscriber acknowledged what the publishers sent (reliable), then shut the
-    lock-step's executor down and destroy the node.  The executor goes first: a ``spin_once`` that returned
-    while more callbacks were ready leaves rclpy's wait generator suspended with the entities' handles in use,
-    and ``destroy_node`` would then wait for them forever (seen: object_sim spinning in destroy_node after its
-    last step); shutting the executor down drops that generator and releases them.  ``destroy_node`` still loops
-    forever when a handle stays in use (seen once more, robot_sim after its last step): it runs in a thread, and if
-    it has not returned after ``timeout`` the node logs it and the process exits (its results are written)."""
-    import threading
-
+    """Before exiting: wait until every subscriber acknowledged what the publishers sent (reliable), shut the
+    lock-step's executor down, then leave (``exit_node``)."""
     from rclpy.duration import Duration
 
     for p in publishers:
         p.pub.wait_for_all_acked(Duration(seconds=timeout))
     lock.executor.shutdown(timeout_sec=timeout)
-    destroy = threading.Thread(target=lock.node.destroy_node, daemon=True)
-    destroy.start()
-    destroy.join(timeout)
-    if destroy.is_alive():
-        lock.node.get_logger().warning(f"destroy_node did not return in {timeout:g} s (an entity still in use): "
-                                       "exiting without it")
-        sys.stdout.flush()
-        sys.stderr.flush()
-        os._exit(0)
+    exit_node(lock.node)
+
+
+def exit_node(node: Node, code: int = 0) -> None:
+    """End the process after a node's work (its results written, its messages acknowledged): destroy its
+    publishers and subscriptions — their peers see them go at once — and exit without ``destroy_node``.
+    ``destroy_node`` ends in a C++ wait until the node handle is no longer in use which, when a handle stays in
+    use, spins forever holding the GIL (seen at the end of object_sim and robot_sim runs, ~1 in 50: not even a
+    watchdog thread gets to run); the process's exit releases everything it holds."""
+    for pub in list(node.publishers):
+        node.destroy_publisher(pub)
+    for sub in list(node.subscriptions):
+        node.destroy_subscription(sub)
+    sys.stdout.flush()
+    sys.stderr.flush()
+    os._exit(code)
 
 
 def run_node(main: Callable[[list[str] | None], None]) -> Callable[[], None]:

@@ -17,7 +17,7 @@ from rclpy.executors import ExternalShutdownException
 from ..bag import BagWriter, message_fields
 from ..scenario import load_scenario, run_description
 from ..topics import CLOCK_TOPIC, CLOCK_TYPE, topic_types
-from .common import LOCKSTEP_QOS, ParameterError, make_node, message_class, read_parameters, run_node
+from .common import LOCKSTEP_QOS, ParameterError, exit_node, make_node, message_class, read_parameters, run_node
 
 _STAMP = struct.Struct("<iI")
 
@@ -83,8 +83,8 @@ def main(args=None) -> None:
     finally:
         writer.close()
         node.get_logger().info(f"closed {p['output']}: {writer.message_count()} messages")
-        ex.shutdown(timeout_sec=5.0)   # first: releases the handles a suspended wait holds (common.linger)
-        node.destroy_node()
+        ex.shutdown(timeout_sec=5.0)   # releases the handles a suspended wait holds
+    exit_node(node)
 
 
 entry = run_node(main)

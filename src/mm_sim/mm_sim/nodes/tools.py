@@ -86,7 +86,7 @@ class _Tool:
 
     def close(self) -> None:
         try:
-            self.ex.shutdown(timeout_sec=5.0)   # first: releases the handles a suspended wait holds (common.linger)
+            self.ex.shutdown(timeout_sec=5.0)   # first: releases the handles a suspended wait holds
             self.node.destroy_node()
         finally:
             rclpy.try_shutdown()

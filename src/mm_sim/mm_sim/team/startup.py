@@ -27,6 +27,8 @@ from __future__ import annotations
 import hashlib
 import json
 import math
+import os
+import time
 from dataclasses import dataclass, field, replace
 from pathlib import Path
 
@@ -95,11 +97,23 @@ class Startup:
     substeps: int
     control_every: int
     robots: list[RobotStart]
-    s0: object
+    object_state: object                # ObjectState, or its arrays as loaded (made one on first use of s0)
     n_elements: int
     carry: dict | None = None
     stress: dict | None = None
     source: Path | None = field(default=None, compare=False)   # the startup.json it was loaded from
+
+    @property
+    def s0(self):
+        """The object's static state (``mm_object_fem.dynamics.ObjectState``; a loaded start-up builds it on first
+        use, so that a robot's node never imports the FE integrator)."""
+        if isinstance(self.object_state, dict):
+            from mm_object_fem.dynamics import GraspMotion, ObjectState
+
+            raw = self.object_state
+            frames = {g: GraspMotion(*f) for g, f in raw["frames"].items()}
+            self.object_state = ObjectState(raw["t"], **raw["arrays"], frames=frames)
+        return self.object_state
 
     def robot(self, name: str) -> RobotStart:
         for r in self.robots:
@@ -148,8 +162,13 @@ class Startup:
                 "substeps": self.substeps, "control_every": self.control_every, "robots": robots,
                 "object": {"t": s0.t, "state": state, "frames": list(s0.frames), "n_elements": self.n_elements},
                 "carry": self.carry is not None, "stress": self.stress is not None}
-        np.savez(out / NPZ_NAME, **{k: np.asarray(v) for k, v in arrays.items()})
-        (out / JSON_NAME).write_text(json.dumps(meta, indent=1))
+        # each file appears complete (written under another name, then renamed), the JSON last: a reader that
+        # sees startup.json finds both whole
+        with open(out / (NPZ_NAME + ".part"), "wb") as fh:
+            np.savez(fh, **{k: np.asarray(v) for k, v in arrays.items()})
+        os.replace(out / (NPZ_NAME + ".part"), out / NPZ_NAME)
+        (out / (JSON_NAME + ".part")).write_text(json.dumps(meta, indent=1))
+        os.replace(out / (JSON_NAME + ".part"), out / JSON_NAME)
         return out / JSON_NAME
 
 
@@ -171,7 +190,6 @@ def load_startup(path: Path | str, scenario: Scenario) -> Startup:
     """The start-up saved at ``path`` (``startup.json`` or its run directory) for ``scenario``; ConfigError
     naming the file when it is missing, damaged, or was built from other input files."""
     from mm_controller.stability import StabilityReport
-    from mm_object_fem.dynamics import GraspMotion, ObjectState
 
     path = Path(path)
     path = path / JSON_NAME if path.is_dir() else path
@@ -202,9 +220,8 @@ def load_startup(path: Path | str, scenario: Scenario) -> Startup:
                                  a("u0"), static, a("n_min"), a("n_floor"), frame,
                                  a("p_ref") if frame else None, a("R_ref") if frame else None))
     o = meta["object"]
-    frames = {g: GraspMotion(*(arr[f"object.frame.{g}.{k}"] for k in ("p", "Rg", "v", "w", "a", "al")))
-              for g in o["frames"]}
-    s0 = ObjectState(o["t"], **{k: arr[f"object.{k}"] for k in o["state"]}, frames=frames)
+    s0 = {"t": o["t"], "arrays": {k: arr[f"object.{k}"] for k in o["state"]},
+          "frames": {g: [arr[f"object.frame.{g}.{k}"] for k in ("p", "Rg", "v", "w", "a", "al")] for g in o["frames"]}}
     part = lambda name: {k.split(".", 1)[1]: v for k, v in arr.items() if k.startswith(name + ".")} \
         if meta[name] else None  # noqa: E731
     return Startup(scenario, meta["digest"], meta["scheme"], meta["lossless"], meta["object_tol"],
@@ -390,7 +407,15 @@ def _carry_model(startup: Startup, obj, solved, G0: dict) -> None:
         startup.stress = {"L": S.L, "s_ref": S.s_ref, "G_ref": S.G_ref}
 
 
-def startup_for(scenario: Scenario, path: str | Path | None) -> Startup:
-    """What a node starts from: the start-up saved at ``path`` (``mm launch`` builds it once), or — no path,
-    a node started by hand with only the scenario — built here by the same function."""
-    return load_startup(path, scenario) if path else build_startup(scenario)
+def startup_for(scenario: Scenario, path: str | Path | None, wait: float = 0.0) -> Startup:
+    """What a node starts from: the start-up saved at ``path`` — ``mm launch`` builds it once, while its nodes
+    start, so a node waits up to ``wait`` s of wall time for the file to appear — or, no path (a node started by
+    hand with only the scenario), built here by the same function."""
+    if not path:
+        return build_startup(scenario)
+    deadline = time.monotonic() + wait
+    while not Path(path).exists():
+        if time.monotonic() > deadline:
+            raise ConfigError(str(path), "startup", f"no start-up written within {wait:g} s (is mm launch running?)")
+        time.sleep(0.02)
+    return load_startup(path, scenario)
