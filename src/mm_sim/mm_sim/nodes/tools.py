@@ -223,8 +223,10 @@ def bag_play(bag: Path | str, rate: float = 1.0, wait: float = 1.0, topics: list
         tool.spin_for(wait)
         tick = Clock()
         while True:
-            t0, last = time.monotonic(), None
+            t0, last = None, None
             for topic, _, t_ns, data in iter_messages(bag, topics=chosen, start_ns=start_ns):
+                if t0 is None:   # the replay's clock starts once the first message is read (opening the bag and
+                    t0 = time.monotonic()   # decompressing its first chunk took 0.13 s once: a late burst)
                 target = t0 + (t_ns - start_ns) * 1e-9 / rate
                 delay = target - time.monotonic()
                 if delay > 0:

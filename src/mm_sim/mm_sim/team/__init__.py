@@ -4,5 +4,8 @@
 - :mod:`.robot_side` / :mod:`.object_side`: the two halves of the co-simulation.
 - :mod:`.coupled`: the team simulation — co-simulation, the monolithic (strongly coupled) reference and
   the bare motion/force exchange kept for comparison.
-- :mod:`.assembly`: scenario → initial static equilibrium, controllers and both halves.
+- :mod:`.startup`: scenario → the run's start-up, built once (static equilibrium, N_min, the carry model),
+  saved and loaded bit for bit; :mod:`.assembly`: its parts (robots, object, controller, monitor).
+- :mod:`.monitor`: stability margins, levels and events from robot states; :mod:`.safety`: a robot's link
+  to the team controller (timeout, fault mode, resume); :mod:`.observe`: what is reported about the object.
 """
