@@ -3,7 +3,8 @@
 1. The recorder node (its executable, raw subscriptions, zstd 64 kB chunks) records two topics while a publisher
    process sends N messages of each as fast as reliable keep-all allows: /object/nodes (PoseArray of the beam's
    41 node poses, 2.3 kB) and /mm1/odom (Odometry, 0.7 kB).  Throughput = messages / (last − first arrival
-   sent) over the wall time from the first publish to the last message written, drops = N − recorded.
+   sent) over the wall time from the first publish to the last message written, drops = N − recorded; the
+   recorder's CPU time per recorded message (its own report, ``recorder.json``).
 2. ``mm bag play --rate 4`` of a recorded two_mm_beam bag: the lateness of every message against its
    scheduled wall time (the player's own report).
 """
@@ -59,6 +60,7 @@ def main() -> None:
         params = tmp / "rec.yaml"
         params.write_text(yaml.safe_dump({"/recorder": {"ros__parameters": {
             "scenario": str(ROOT / "config" / "scenarios" / "two_mm_beam.yaml"), "output": str(tmp / "bag"),
+            "run_dir": str(tmp),
             "topics": "/object/nodes:geometry_msgs/msg/PoseArray,/mm1/odom:nav_msgs/msg/Odometry"}}}))
         rec = subprocess.Popen([str(BIN / "recorder"), "--ros-args", "--params-file", str(params)])
         pub = subprocess.run([sys.executable, "-c", PUBLISHER, str(N)], capture_output=True, text=True, timeout=600)
@@ -72,6 +74,11 @@ def main() -> None:
               f"all written after {written:.2f} s -> {2 * N / written:.0f} msg/s, {size / 1e6 / written:.2f} MB/s "
               f"through the Python recorder; recorded {counts} (drops: {2 * N - sum(counts.values())}); "
               f"bag {info.size / 1e6:.2f} MB zstd")
+        import json
+
+        cpu = json.loads((tmp / "recorder.json").read_text())
+        print(f"recorder CPU: {cpu['cpu_us_per_message']:.0f} µs per recorded message (DDS receive, callback, MCAP "
+              f"write, zstd; target <= 60 µs)")
         demo = ROOT / "out" / "two_mm_beam"
         if demo.exists():
             play = subprocess.run([str(BIN / "mm"), "bag", "play", str(demo), "--rate", "4", "--wait", "0.5"],

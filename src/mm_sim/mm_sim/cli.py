@@ -39,12 +39,13 @@ def _cmd_sim(args: argparse.Namespace) -> int:
         if scenario.object is not None:
             from .team_runner import run_team, team_summary_lines
 
-            result = run_team(scenario, duration=args.duration, record=record, scheme=args.coupling)
+            result = run_team(scenario, duration=args.duration, record=record, scheme=args.coupling,
+                              progress=_progress(args, "mm sim"))
             lines = team_summary_lines(result)
         else:
             if args.coupling is not None:
                 raise ConfigError(str(args.scenario), "--coupling", "only for scenarios with an object")
-            result = run_scenario(scenario, duration=args.duration, record=record)
+            result = run_scenario(scenario, duration=args.duration, record=record, progress=_progress(args, "mm sim"))
             lines = summary_lines(result)
         for line in lines:
             if scratch is None or not line.startswith("  bag: "):
@@ -61,6 +62,13 @@ def _cmd_sim(args: argparse.Namespace) -> int:
     return 1 if args.strict and health is not None and health.flagged else 0
 
 
+def _progress(args: argparse.Namespace, label: str):
+    """The run's progress line on stderr, unless ``--quiet``."""
+    from .progress import Progress
+
+    return None if args.quiet else Progress(label)
+
+
 def _cmd_launch(args: argparse.Namespace) -> int:
     from .launch import launch
 
@@ -68,7 +76,7 @@ def _cmd_launch(args: argparse.Namespace) -> int:
     if args.plot is not None and record is None:   # figures come from a bag: record into the plot directory
         record = Path(args.plot) / "bag"
     only = [n.strip() for n in args.nodes.split(",") if n.strip()] if args.nodes is not None else None
-    res = launch(args.scenario, args.duration or 0.0, record, args.run_dir, only=only)
+    res = launch(args.scenario, args.duration or 0.0, record, args.run_dir, only=only, progress=not args.quiet)
     if args.plot is not None and res.code in (0, 1) and res.lines:
         from .plots import plot_bag
 
@@ -165,6 +173,7 @@ def build_parser() -> argparse.ArgumentParser:
     sim.add_argument("--strict", action="store_true",
                      help="exit 1 if the run's health flagged anything (utilization > 1, an infeasible "
                           "distribution QP, the task not finished)")
+    sim.add_argument("--quiet", action="store_true", help="no progress line while it runs")
     sim.set_defaults(func=_cmd_sim)
     lau = sub.add_parser("launch", help="run a team scenario through the ROS 2 node graph (one process per node)")
     lau.add_argument("scenario", type=Path, help="scenario YAML file (with an object)")
@@ -178,6 +187,7 @@ def build_parser() -> argparse.ArgumentParser:
                           "host's share of a graph on several hosts (default: all)")
     lau.add_argument("--plot", type=Path, default=None,
                      help="write the run's figures (PNG) here; records into DIR/bag unless --record is given")
+    lau.add_argument("--quiet", action="store_true", help="no progress line while it runs")
     lau.set_defaults(func=_cmd_launch)
     plo = sub.add_parser("plot", help="figures (PNG) of a recorded run")
     plo.add_argument("bag", type=Path, help="a bag written by mm sim --record or mm launch --record")

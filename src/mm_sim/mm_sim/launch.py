@@ -35,6 +35,7 @@ import yaml
 from mm_dynamics.errors import ConfigError
 
 from .graph import NodeSpec, graph_nodes, select_nodes, steps
+from .progress import STATUS_NAME, Progress, read_status
 from .scenario import Scenario, load_scenario
 
 GRACE = 5.0  # s a node gets to exit after SIGINT
@@ -100,13 +101,15 @@ def _shm_clean() -> None:
 
 def launch(scenario_path: Path | str, duration: float = 0.0, record: Path | None = None,
            run_dir: Path | None = None, node_params: dict | None = None, quiet: bool = False,
-           node_wrap: dict | None = None, node_env: dict | None = None, only: list[str] | None = None) -> LaunchResult:
+           node_wrap: dict | None = None, node_env: dict | None = None, only: list[str] | None = None,
+           progress: bool = False) -> LaunchResult:
     """Run the graph of ``scenario_path``; ``node_params`` maps a node's fully qualified name to extra
     parameters (e.g. ``{"/mm1/robot_sim": {"callback_delay_max": 0.002}}``), ``node_wrap`` to a command
     prefix (e.g. ``["ip", "netns", "exec", "hostA"]`` to run it in another network namespace) and
     ``node_env`` to extra environment variables (e.g. ``ROS_STATIC_PEERS``); ``only``: start only these nodes
     (``graph.select_nodes``: robot names, object, controller, monitor, recorder) — this host's share of a
-    graph spread over several hosts, each running its own ``mm launch``."""
+    graph spread over several hosts, each running its own ``mm launch``; ``progress``: show the run's progress
+    on stderr (``mm_sim.progress``) from the object node's status file."""
     launched = time.time()
     scenario_path = Path(scenario_path).resolve()
     sc = load_scenario(scenario_path)
@@ -127,7 +130,7 @@ def launch(scenario_path: Path | str, duration: float = 0.0, record: Path | None
     run_dir = Path(run_dir or tempfile.mkdtemp(prefix="mm_launch_")).resolve()
     (run_dir / "params").mkdir(parents=True, exist_ok=True)
     (run_dir / "logs").mkdir(exist_ok=True)
-    for name in (JSON_NAME, NPZ_NAME):   # a run directory used before: no node may load its old start-up
+    for name in (JSON_NAME, NPZ_NAME, STATUS_NAME):   # a run directory used before: nothing old is read
         (run_dir / name).unlink(missing_ok=True)
     extra = node_params or {}
     unknown = set(extra) - {n.fqn for n in nodes}
@@ -145,6 +148,7 @@ def launch(scenario_path: Path | str, duration: float = 0.0, record: Path | None
     # SIGINT / SIGTERM set a flag the watch loop acts on; set explicitly, because a launcher started with
     # SIGINT ignored (e.g. from a process that ignores it) would otherwise inherit that and never stop
     signalled: list[int] = []
+    shown = None
     previous = {sig: signal.signal(sig, lambda signum, frame: signalled.append(signum))
                 for sig in (signal.SIGINT, signal.SIGTERM)}
     lost: set = set()   # a lost controller is not fatal: the robots brake to a stop and the run goes on
@@ -174,9 +178,13 @@ def launch(scenario_path: Path | str, duration: float = 0.0, record: Path | None
             raise
         say(f"mm launch: {len(nodes)} nodes ({', '.join(n.fqn for n in nodes)}); logs in {run_dir / 'logs'}")
         simulating = [n.fqn for n in nodes if n.exe != "recorder"]
+        shown = Progress("mm launch") if progress and any(n.exe == "object_sim" for n in nodes) else None
         while True:
             if signalled:
                 raise KeyboardInterrupt
+            status = read_status(run_dir) if shown is not None else None
+            if status is not None:
+                shown.update(status["step"], status["steps"], status["h"], status["wall_s"])
             failed = [(k, p.returncode) for k, p in procs.items()
                       if p.poll() is not None and p.returncode != 0 and k not in lost]
             if failed and failed[0][0] == "/controller":
@@ -202,6 +210,8 @@ def launch(scenario_path: Path | str, duration: float = 0.0, record: Path | None
                 break
             time.sleep(0.05)
     except KeyboardInterrupt:
+        if shown is not None:
+            shown.close()
         say("mm launch: interrupted, stopping the nodes")
         _stop(procs)
         _shm_clean()
@@ -209,6 +219,8 @@ def launch(scenario_path: Path | str, duration: float = 0.0, record: Path | None
     finally:
         for sig, handler in previous.items():
             signal.signal(sig, handler)
+    if shown is not None:
+        shown.close()
     wall = time.perf_counter() - start
     has_object = any(n.exe == "object_sim" for n in nodes)
     complete = code == 0 or (code == 1 and lost and (run_dir / "object.json").exists())
@@ -256,9 +268,27 @@ def summary_lines(sc: Scenario, run_dir: Path, record: Path | None, wall: float,
         if r.get("fault_step") is not None:
             lines.append(f"  {e.name}: controller lost at t={r['fault_step'] * st.h:.3f} s, braked to a stop "
                          f"({r['rejected_commands']} commands rejected)")
+    lines += timing_lines(run_dir)
     if mon is not None:
         lines += [f"  event: {ev}" for ev in mon["events"]]
         lines += mon["health"]["lines"]
     if record is not None:
         lines.append(f"  bag: {record}")
     return lines
+
+
+def timing_lines(run_dir: Path) -> list[str]:
+    """Where the wall time went, per node of this host: CPU time per macro step and the share of the stepping's
+    wall time it waited for inputs (from the result files); the recorder's CPU per recorded message."""
+    parts = []
+    for f in sorted(run_dir.glob("*.json")):
+        d = json.loads(f.read_text())
+        if isinstance(d, dict) and "timing" in d:
+            t = d["timing"]
+            parts.append(f"{d['node']} {t['cpu_ms_per_step']:.2f} ms, {100 * t['wait_share']:.0f} %")
+    out = [f"  per node (CPU per macro step, share of wall time waiting for inputs): {'; '.join(parts)}"] if parts else []
+    rec = run_dir / "recorder.json"
+    if rec.exists():
+        r = json.loads(rec.read_text())
+        out.append(f"  recorder: {r['messages']} messages, {r['cpu_us_per_message']:.0f} µs CPU per message")
+    return out

@@ -103,8 +103,9 @@ class RunResult:
 
 
 def run_scenario(scenario: Scenario, duration: float | None = None, record: Path | None = None,
-                 check_constraints: bool = True) -> RunResult:
-    """Run ``scenario`` in-process for ``duration`` [s] (default: the scenario's)."""
+                 check_constraints: bool = True, progress=None) -> RunResult:
+    """Run ``scenario`` in-process for ``duration`` [s] (default: the scenario's); ``progress``: a
+    ``mm_sim.progress.Progress`` to report to."""
     duration = scenario.duration if duration is None else duration
     dt = scenario.physics_dt / scenario.substeps
     steps_per_sample = int(round(1.0 / (scenario.publish_hz * dt)))
@@ -126,6 +127,8 @@ def run_scenario(scenario: Scenario, duration: float | None = None, record: Path
                 _sample(r, t, t_ns, writer, check_constraints)
             if k == n_samples:
                 break
+            if progress is not None:
+                progress.update(k, n_samples, 1.0 / scenario.publish_hz, time.perf_counter() - start)
             for r in robots:
                 for i in range(steps_per_sample):
                     ti = t + i * dt
@@ -134,6 +137,8 @@ def run_scenario(scenario: Scenario, duration: float | None = None, record: Path
     finally:
         if writer is not None:
             writer.close()
+        if progress is not None:
+            progress.close()
     return RunResult(scenario, robots, duration, time.perf_counter() - start,
                      Path(record) if record is not None else None)
 

@@ -43,8 +43,9 @@ class TeamResult:
 
 
 def run_team(scenario: Scenario, duration: float | None = None, record: Path | None = None,
-             scheme: str | None = None) -> TeamResult:
-    """Run a team scenario in-process for ``duration`` [s] (default: the scenario's)."""
+             scheme: str | None = None, progress=None) -> TeamResult:
+    """Run a team scenario in-process for ``duration`` [s] (default: the scenario's); ``progress``: a
+    ``mm_sim.progress.Progress`` to report to."""
     duration = scenario.duration if duration is None else duration
     startup = build_startup(scenario, scheme)
     team = team_from_startup(startup)
@@ -72,6 +73,8 @@ def run_team(scenario: Scenario, duration: float | None = None, record: Path | N
             if k % every == 0:
                 _sample(res, team, writer, E0, monitor, observer, messages, last=k == n_steps)
             if k < n_steps:
+                if progress is not None:
+                    progress.update(k, n_steps, h, time.perf_counter() - start)
                 team.step()
                 sol = ctrl.last_distribution if ctrl is not None and k % control_every == 0 else None
                 if sol is not None:
@@ -83,6 +86,8 @@ def run_team(scenario: Scenario, duration: float | None = None, record: Path | N
     finally:
         if writer is not None:
             writer.close()
+        if progress is not None:
+            progress.close()
     res.wall_time = time.perf_counter() - start
     res.min_margins = {k: tuple(v) for k, v in monitor.min.items()}
     res.events = monitor.events

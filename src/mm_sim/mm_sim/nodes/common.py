@@ -24,7 +24,6 @@ from typing import Callable
 import numpy as np
 
 import rclpy
-from rclpy.executors import SingleThreadedExecutor
 from rclpy.node import Node
 from rclpy.parameter import Parameter
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
@@ -97,15 +96,37 @@ class NodeStart:
             self._startup = startup_for(self.scenario, self.params["startup"], self.params["step_timeout"])
         return self._startup
 
+    def begin(self) -> None:
+        """The stepping starts: from here the node's CPU time and its waits are counted (``timing``)."""
+        self._begun = (time.process_time(), time.monotonic(), self.lock.waited)
+
+    def timing(self) -> dict:
+        """CPU time [ms] per macro step of this process and the share of wall time it waited for inputs, since
+        ``begin``."""
+        cpu0, wall0, waited0 = getattr(self, "_begun", (time.process_time(), time.monotonic(), self.lock.waited))
+        wall = max(time.monotonic() - wall0, 1e-9)
+        return {"cpu_ms_per_step": 1e3 * (time.process_time() - cpu0) / max(self.steps.n, 1),
+                "wait_share": (self.lock.waited - waited0) / wall, "stepping_wall_s": wall}
+
     def result(self, name: str, payload: dict, arrays: dict | None = None) -> None:
-        """Write the node's result file(s) ``<run_dir>/<name>.json`` (+ ``.npz``) when a run directory is set."""
+        """Write the node's result file(s) ``<run_dir>/<name>.json`` (+ ``.npz``) when a run directory is set;
+        the JSON also holds the node's ``timing``."""
         import json
 
+        payload = {**payload, "node": self.where, "timing": self.timing()}
         if self.params["run_dir"]:
             out = Path(self.params["run_dir"])
             if arrays is not None:
                 np.savez(out / f"{name}.npz", **arrays)
             (out / f"{name}.json").write_text(json.dumps(payload))
+
+
+def make_executor():
+    """The executor of every node and tool: rclpy's EventsExecutor (C++ event queue; measured here a 67-float
+    round trip between two processes 0.30 ms median against 0.67 ms with SingleThreadedExecutor)."""
+    from rclpy.experimental import EventsExecutor
+
+    return EventsExecutor()
 
 
 def make_node(name: str, args=None) -> Node:
@@ -154,11 +175,12 @@ class Lockstep:
 
     def __init__(self, node: Node, timeout: float, delay_max: float = 0.0) -> None:
         self.node, self.timeout, self.delay_max = node, timeout, delay_max
-        self.executor = SingleThreadedExecutor()
+        self.executor = make_executor()
         self.executor.add_node(node)
         self.inbox: dict[str, dict[int, np.ndarray]] = {}
         self._rng = random.Random()   # delays only: they must not (and do not) change any number
         self.greeting = ""            # an INFO line logged once, at the first wait
+        self.waited = 0.0             # wall time [s] spent waiting for inputs (spinning until ready)
 
     def subscribe(self, topic: str, counted: bool = False) -> None:
         """Store every Float64MultiArray of ``topic`` by its step data[0] — or, ``counted``, by its arrival
@@ -188,20 +210,28 @@ class Lockstep:
         if self.greeting:
             self.node.get_logger().info(self.greeting)
             self.greeting = ""
-        deadline = time.monotonic() + self.timeout
-        while not ready():
-            if time.monotonic() > deadline:
-                raise StepTimeout(f"{self.node.get_fully_qualified_name()}: no {what} within {self.timeout:g} s")
-            self.executor.spin_once(timeout_sec=0.05)
+        if ready():
+            return
+        start = time.monotonic()
+        deadline = start + self.timeout
+        try:
+            while not ready():
+                if time.monotonic() > deadline:
+                    raise StepTimeout(f"{self.node.get_fully_qualified_name()}: no {what} within {self.timeout:g} s")
+                self.executor.spin_once(timeout_sec=0.05)
+        finally:
+            self.waited += time.monotonic() - start
 
     def wait(self, ready: Callable[[], bool], timeout: float) -> None:
         """Spin until ready() or ``timeout`` s of wall time passed (0: handle at most one ready callback)."""
-        deadline = time.monotonic() + timeout
+        start = time.monotonic()
+        deadline = start + timeout
         while not ready():
             remaining = deadline - time.monotonic()
             self.executor.spin_once(timeout_sec=min(0.05, max(0.0, remaining)))
             if remaining <= 0.0:
-                return
+                break
+        self.waited += time.monotonic() - start
 
 
 def subscribe_states(lock: "Lockstep", names: list[str]) -> None:

@@ -42,6 +42,7 @@ def main(args=None) -> None:
     efforts = [ArrayPublisher(node, robot_topic(name, EFFORT)) for name in boot.names]
     qp = DictPublisher(node, DISTRIBUTION_TOPIC, "std_msgs/msg/Float64MultiArray")   # the monitor's run health
     wait_for_subscribers(lock, [*efforts, qp], [1] * len(efforts) + [1 + p["recording"]])
+    boot.begin()
     first = _resume(boot, ctrl, views) if p["resume"] else 0
     infeasible, phase, log = False, "", log_function(node)
     for n in st.control_steps():

@@ -13,6 +13,7 @@ import time
 import numpy as np
 from rosgraph_msgs.msg import Clock
 
+from ..progress import STATUS_PERIOD, write_status
 from ..scenario import carry_task
 from ..team.assembly import object_side
 from ..team.exchange import RobotExchange
@@ -40,13 +41,14 @@ def main(args=None) -> None:
             pubs.append(pub)
             counts.append(need)
     wait_for_subscribers(lock, pubs, counts)
+    boot.begin()
 
     def sample(n: int) -> None:
         for topic, msg in messages(observer.sample(n * st.h), stamp_ns(n, st.h)):
             user[topic].publish(msg)
 
     tick = Clock()
-    start, first_step = None, None
+    start, first_step, shown = None, None, time.monotonic()
     compute = np.zeros(st.n)   # wall time [s] of each object step
     sample(0)
     for n in range(st.n):
@@ -63,6 +65,9 @@ def main(args=None) -> None:
         clock.publish(tick)
         if (n + 1) % st.every == 0:
             sample(n + 1)   # after answering: the robots integrate meanwhile
+        if p["run_dir"] and (time.monotonic() - shown > STATUS_PERIOD or n + 1 == st.n):
+            write_status(p["run_dir"], n + 1, st.n, st.h, time.perf_counter() - start)   # what mm launch shows
+            shown = time.monotonic()
     wall = time.perf_counter() - start if start is not None else 0.0
     s = side.state
     boot.result("object", {"steps": st.n, "sim_time_s": st.n * st.h, "wall_time_s": wall, "first_step_unix_s": first_step,

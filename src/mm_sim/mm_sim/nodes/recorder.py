@@ -9,15 +9,19 @@ Parameters: those of ``common.COMMON`` and ``output`` (the bag directory), ``top
 
 from __future__ import annotations
 
+import json
 import signal
 import struct
+import time
+from pathlib import Path
 
 from rclpy.executors import ExternalShutdownException
 
 from ..bag import BagWriter, message_fields
 from ..scenario import load_scenario, run_description
 from ..topics import CLOCK_TOPIC, CLOCK_TYPE, topic_types
-from .common import LOCKSTEP_QOS, ParameterError, exit_node, make_node, message_class, read_parameters, run_node
+from .common import (LOCKSTEP_QOS, ParameterError, exit_node, make_executor, make_node, message_class, read_parameters,
+                     run_node)
 
 _STAMP = struct.Struct("<iI")
 
@@ -66,8 +70,8 @@ def main(args=None) -> None:
 
         node.create_subscription(cls, topic, cb, LOCKSTEP_QOS, raw=True)
     node.get_logger().info(f"recording {len(wanted)} topics into {p['output']}")
-    from rclpy.executors import SingleThreadedExecutor
-    ex = SingleThreadedExecutor()
+    cpu0 = time.process_time()   # CPU from here: subscriptions, writing, compression (not the imports)
+    ex = make_executor()
     ex.add_node(node)
     try:
         while not stop[0]:
@@ -82,7 +86,11 @@ def main(args=None) -> None:
         pass
     finally:
         writer.close()
-        node.get_logger().info(f"closed {p['output']}: {writer.message_count()} messages")
+        n, cpu = writer.message_count(), time.process_time() - cpu0
+        node.get_logger().info(f"closed {p['output']}: {n} messages, {1e6 * cpu / max(n, 1):.0f} µs CPU per message")
+        if p["run_dir"]:
+            (Path(p["run_dir"]) / "recorder.json").write_text(json.dumps(
+                {"messages": n, "cpu_s": cpu, "cpu_us_per_message": 1e6 * cpu / max(n, 1)}))
         ex.shutdown(timeout_sec=5.0)   # releases the handles a suspended wait holds
     exit_node(node)
 

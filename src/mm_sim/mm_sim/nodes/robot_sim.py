@@ -51,6 +51,7 @@ def main(args=None) -> None:
     if p["recording"]:
         pubs, counts = pubs + list(user.values()), counts + [1] * len(user)
     wait_for_subscribers(lock, pubs, counts)
+    boot.begin()
 
     def publish(n: int) -> None:
         if n % st.every == 0:   # the state at t_n with the efforts held over the last step, as mm sim records it

@@ -43,6 +43,7 @@ def main(args=None) -> None:
     if p["recording"]:
         wait_for_subscribers(lock, list(user.values()), [1] * len(user))
     last_error = [(0.0, 0.0)]
+    boot.begin()
 
     def observe_object(n: int) -> None:
         """The object's utilization ([max, grasps…, elements…]) and tracking error of the sample at step n."""
