@@ -15,7 +15,7 @@ from pathlib import Path
 
 import numpy as np
 import rclpy
-from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
+from rclpy.executors import ExternalShutdownException
 from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 from rclpy.signals import SignalHandlerOptions
@@ -23,7 +23,7 @@ from rclpy.signals import SignalHandlerOptions
 from mm_dynamics.errors import ConfigError
 
 from ..conversions import plain_from_message
-from .common import LOCKSTEP_QOS, message_class
+from .common import LOCKSTEP_QOS, make_executor, message_class
 
 OBSERVER_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=10, reliability=ReliabilityPolicy.BEST_EFFORT,
                           durability=DurabilityPolicy.VOLATILE)
@@ -38,7 +38,7 @@ class _Tool:
         # no rclpy signal handler: Ctrl-C is a KeyboardInterrupt here, handled by each tool
         rclpy.init(args=None, signal_handler_options=SignalHandlerOptions.NO)
         self.node = Node(name)
-        self.ex = SingleThreadedExecutor()
+        self.ex = make_executor()
         self.ex.add_node(self.node)
 
     def spin_for(self, seconds: float) -> None:
