@@ -121,6 +121,20 @@ class NodeStart:
             (out / f"{name}.json").write_text(json.dumps(payload))
 
 
+OBSERVER_NICE = 10
+"""Scheduling priority the observers (stability monitor, recorder) lower themselves by once they run: on a
+machine with fewer cores than processes the lock-step chain gets the CPU first and they catch up in its waits
+(their topics are reliable keep-all: nothing is lost, they only lag)."""
+
+
+def lower_priority() -> None:
+    """An observer leaves the CPU to the lock-step chain (``OBSERVER_NICE``)."""
+    try:
+        os.nice(OBSERVER_NICE)
+    except OSError:
+        pass
+
+
 def make_executor():
     """The executor of every node and tool: rclpy's EventsExecutor (C++ event queue; measured here a 67-float
     round trip between two processes 0.30 ms median against 0.67 ms with SingleThreadedExecutor)."""

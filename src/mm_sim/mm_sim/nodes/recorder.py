@@ -20,8 +20,8 @@ from rclpy.executors import ExternalShutdownException
 from ..bag import BagWriter, message_fields
 from ..scenario import load_scenario, run_description
 from ..topics import CLOCK_TOPIC, CLOCK_TYPE, topic_types
-from .common import (LOCKSTEP_QOS, ParameterError, exit_node, make_executor, make_node, message_class, read_parameters,
-                     run_node)
+from .common import (LOCKSTEP_QOS, ParameterError, exit_node, lower_priority, make_executor, make_node, message_class,
+                     read_parameters, run_node)
 
 _STAMP = struct.Struct("<iI")
 
@@ -71,6 +71,7 @@ def main(args=None) -> None:
         node.create_subscription(cls, topic, cb, LOCKSTEP_QOS, raw=True)
     node.get_logger().info(f"recording {len(wanted)} topics into {p['output']}")
     cpu0 = time.process_time()   # CPU from here: subscriptions, writing, compression (not the imports)
+    lower_priority()   # nothing waits for the bag: the chain gets the CPU first
     ex = make_executor()
     ex.add_node(node)
     try:

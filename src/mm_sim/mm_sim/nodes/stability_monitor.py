@@ -21,7 +21,8 @@ from ..scenario import carry_task
 from ..team.assembly import robot_model, stability_monitor
 from ..team.robot_side import RobotView
 from ..topics import DISTRIBUTION_TOPIC, HEALTH_INPUTS, stability_messages, stamp_ns, topic_types
-from .common import DictPublisher, NodeStart, linger, run_node, subscribe_states, take_states, wait_for_subscribers
+from .common import (DictPublisher, NodeStart, linger, lower_priority, run_node, subscribe_states, take_states,
+                     wait_for_subscribers)
 
 
 def main(args=None) -> None:
@@ -42,8 +43,9 @@ def main(args=None) -> None:
             if t.endswith("/stability") or t == "/diagnostics"}
     if p["recording"]:
         wait_for_subscribers(lock, list(user.values()), [1] * len(user))
-    last_error = [(0.0, 0.0)]
+    last_error, lost = [(0.0, 0.0)], [False]
     boot.begin()
+    lower_priority()   # nothing waits for the margins: the chain gets the CPU first
 
     def observe_object(n: int) -> None:
         """The object's utilization ([max, grasps…, elements…]) and tracking error of the sample at step n."""
@@ -56,11 +58,18 @@ def main(args=None) -> None:
 
     def observe_distribution(n: int) -> None:
         """The controller's QP of control step n; skipped when the controller is gone (fault mode) or has moved
-        past n (a resumed controller starts later)."""
+        past n (a resumed controller starts later).  The monitor runs behind the chain (lower priority): when the
+        controller's publisher is gone it first takes in what is still queued (up to 1 s), and only a step that
+        did not come then marks the controller lost (later steps are not waited for)."""
         box = lock.inbox[DISTRIBUTION_TOPIC]
-        lock.spin_until(lambda: n in box or (box and max(box) > n) or node.count_publishers(DISTRIBUTION_TOPIC) == 0,
+        there = lambda: n in box or bool(box and max(box) > n)  # noqa: E731
+        lock.spin_until(lambda: there() or node.count_publishers(DISTRIBUTION_TOPIC) == 0,
                         f"{DISTRIBUTION_TOPIC} of step {n}")
+        if not there() and not lost[0]:
+            lock.wait(there, 1.0)
+            lost[0] = not there()
         if n in box:
+            lost[0] = False
             health.distribution(n * st.h, *Distribution.flags_from_vector(box.pop(n)[1:]))   # data[0]: the step
 
     for n in st.control_steps(include_end=True):
