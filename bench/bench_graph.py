@@ -3,7 +3,8 @@ at the default 5 ms exchange, measured in this one run:
 
 - start-up: wall time from starting ``mm launch`` to the object's first macro step (goal ≤ 8 s): the
   launcher builds the start-up once, every node loads its part;
-- real-time factor of the stepping (goal ≥ 1× real time) and the exchange-latency distribution.
+- real-time factor of the stepping (goal ≥ 1.5× without recording) and the exchange-latency distribution (goal
+  median ≤ 1 ms, p99 ≤ 3 ms).
 
 Exchange latency = wall time from a robot publishing its exchange record of step n to holding the object's
 grasp load of step n: two topic hops plus the object's step (its compute time is printed separately).
