@@ -131,7 +131,6 @@ def stability_monitor(startup: Startup, models: list | None = None):
 
 def team_from_startup(startup: Startup):
     """The whole team in one process (``mm sim``): every part of the start-up."""
-    from ..scenario import carry_task
     from .coupled import TeamSimulation
 
     robots = [robot_side(startup, r.name) for r in startup.robots]
