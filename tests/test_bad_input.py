@@ -121,3 +121,20 @@ def test_cli_usage_errors_are_one_line():
         res = _run(*args)
         assert res.returncode == 2 and len(res.stderr.strip().splitlines()) == 1, res.stderr
         assert res.stderr.startswith("mm: error: ")
+
+
+def test_a_closed_stdout_ends_quietly(monkeypatch, capsys):
+    """``mm … | head -1``: once the reader is gone, writing raises BrokenPipeError; mm stops with status 141
+    (128 + SIGPIPE, what a shell reports for a tool killed by it) and no traceback."""
+    from mm_sim import cli
+
+    class Closed:
+        def write(self, text):
+            raise BrokenPipeError(32, "Broken pipe")
+
+        def flush(self):
+            pass
+
+    monkeypatch.setattr(sys, "stdout", Closed())
+    assert cli.main(["object", "modes", str(CONFIG / "objects" / "log.yaml"), "-n", "2"]) == 141
+    assert capsys.readouterr().err == ""

@@ -253,6 +253,14 @@ def main(argv: list[str] | None = None) -> int:
     except KeyboardInterrupt:
         print("mm: interrupted", file=sys.stderr)
         return 130
+    except BrokenPipeError:   # the reader of stdout went away (``mm sim … | head``): stop quietly, as a tool does
+        try:
+            import os
+
+            os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())   # no second error at exit's flush
+        except (OSError, ValueError, AttributeError):
+            pass
+        return 141
 
 
 if __name__ == "__main__":
