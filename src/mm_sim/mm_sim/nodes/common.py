@@ -221,23 +221,19 @@ class Lockstep:
         return box.pop(step)
 
     def spin_until(self, ready: Callable[[], bool], what: str) -> None:
+        """Spin until ready(); StepTimeout (naming ``what``) after ``timeout`` s of wall time."""
         if self.greeting:
             self.node.get_logger().info(self.greeting)
             self.greeting = ""
-        if ready():
-            return
-        start = time.monotonic()
-        deadline = start + self.timeout
-        try:
-            while not ready():
-                if time.monotonic() > deadline:
-                    raise StepTimeout(f"{self.node.get_fully_qualified_name()}: no {what} within {self.timeout:g} s")
-                self.executor.spin_once(timeout_sec=0.05)
-        finally:
-            self.waited += time.monotonic() - start
+        self.wait(ready, self.timeout)
+        if not ready():
+            raise StepTimeout(f"{self.node.get_fully_qualified_name()}: no {what} within {self.timeout:g} s")
 
     def wait(self, ready: Callable[[], bool], timeout: float) -> None:
-        """Spin until ready() or ``timeout`` s of wall time passed (0: handle at most one ready callback)."""
+        """Spin until ready() or ``timeout`` s of wall time passed (0: handle at most one ready callback); the
+        time spent counts into ``waited``."""
+        if ready():
+            return
         start = time.monotonic()
         deadline = start + timeout
         while not ready():

@@ -296,6 +296,7 @@ def build_startup(scenario: Scenario, scheme: str | None = None, *, lossless: bo
     import pinocchio as pin
 
     from mm_controller.stability import Thresholds, stability_margins
+    from mm_controller.team_control import DistributionSettings
     from mm_dynamics.dynamics import actuator_names
     from mm_dynamics.inverse_kinematics import UnreachableGrasp, solve_arm_ik
     from mm_dynamics.model import build_mobile_manipulator
@@ -345,7 +346,6 @@ def build_startup(scenario: Scenario, scheme: str | None = None, *, lossless: bo
     check_static_start(scenario, obj, s0, G0)
     carry = task.kind == "carry"
     thresholds = Thresholds(scenario.warn_fraction, scenario.n_min_fraction)
-    from mm_controller.team_control import DistributionSettings
     cushion = DistributionSettings().cushion
     robots = []
     for e, mm, q, eta, q_lift, R_grasp in solved:
